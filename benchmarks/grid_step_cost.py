@@ -15,9 +15,9 @@ import time
 
 import numpy as np
 
-from nspmr.grid import GridMap, GridWorld
+from nspmr.world.grid import GridMap, GridWorld
 from nspmr.planners import make_planner
-from nspmr.simulator import Run, run
+from nspmr.sim.simulator import Run, run
 
 
 def random_map(n: int, seed: int, density: float = 0.10) -> GridMap:

@@ -16,7 +16,7 @@ import time
 
 import numpy as np
 
-from nspmr.generate import random_polygons
+from nspmr.scenarios.generate import random_polygons
 
 
 def numpy_cast(world, ox, oy, dx, dy, rmax):

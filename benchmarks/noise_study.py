@@ -4,8 +4,8 @@
 
 Runs NSPMR, Bug2 and TangentBug on paper-1 and office at increasing range
 noise and odometry drift, each level with several noise seeds, through
-``nspmr.bench`` (so a killed study resumes), then writes ``noise.png`` and
-``noise.md`` with ``nspmr.report``.
+``nspmr.evaluation.bench`` (so a killed study resumes), then writes ``noise.png`` and
+``noise.md`` with ``nspmr.evaluation.report``.
 """
 
 from __future__ import annotations
@@ -13,8 +13,8 @@ from __future__ import annotations
 import argparse
 import os
 
-from nspmr import bench as b
-from nspmr import report as rp
+from nspmr.evaluation import bench as b
+from nspmr.evaluation import report as rp
 from nspmr.planners import PLANNERS
 
 LEVELS = [

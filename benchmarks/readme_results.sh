@@ -5,7 +5,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 OUT=${OUT:-out}
-M=tests/data/movingai
+M=${NSPMR_MOVINGAI_DIR:-../shared/maps/movingai}
 mkdir -p "$OUT" docs/results
 ALL=nspmr,nspmr-m,bug1,bug2,tangentbug,distbug,visbug,pointbug,fuzzy,dstar-lite
 

@@ -16,9 +16,9 @@ from __future__ import annotations
 import argparse
 import time
 
-from nspmr.generate import random_polygons
+from nspmr.scenarios.generate import random_polygons
 from nspmr.planners import make_planner
-from nspmr.simulator import Run, run
+from nspmr.sim.simulator import Run, run
 
 
 def measure(n: int, min_steps: int) -> tuple[int, int, float]:

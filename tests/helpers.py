@@ -3,11 +3,29 @@
 from __future__ import annotations
 
 import math
+import os
+import pathlib
 from collections import deque
+
+import pytest
 
 import shapely
 
-from nspmr.scenario import Scenario
+from nspmr.scenarios.spec import Scenario
+
+#: the Moving AI Lab benchmark maps, read in place (never copied into the repository)
+DEV = str(pathlib.Path(os.environ.get(
+    "NSPMR_MOVINGAI_DIR",
+    pathlib.Path(__file__).resolve().parents[2] / "shared" / "maps" / "movingai")))
+#: the three small dev maps the tests sweep (the benchmarks use all ten)
+DEV_MAPS = [("empty-16-16.map", "empty-16-16-even-10.scen"),
+            ("random-32-32-10.map", "random-32-32-10-random-1.scen"),
+            ("room-32-32-4.map", "room-32-32-4-even-10.scen")]
+HAVE_MOVINGAI = all(os.path.isfile(os.path.join(DEV, m)) for m, _ in DEV_MAPS)
+DEV_PAIRS = [(os.path.join(DEV, m), os.path.join(DEV, s)) for m, s in DEV_MAPS] if HAVE_MOVINGAI \
+    else []
+requires_movingai = pytest.mark.skipif(
+    not HAVE_MOVINGAI, reason=f"the MovingAI maps are not in {DEV} (set NSPMR_MOVINGAI_DIR)")
 
 
 def collision_free(scenario: Scenario, trajectory) -> tuple[bool, str]:
@@ -102,7 +120,7 @@ def seeded_traps(seed: int, cups: int, rows: int) -> list[Scenario]:
     cluttered worlds, all fixed."""
     import random
 
-    from nspmr.generate import cup_row, maze, random_polygons, spiral, triangles, u_cup
+    from nspmr.scenarios.generate import cup_row, maze, random_polygons, spiral, triangles, u_cup
 
     rng = random.Random(seed)
     worlds = [u_cup(width=rng.uniform(2.5, 6), depth=rng.uniform(3, 8), gap=rng.uniform(1.5, 4),
@@ -121,7 +139,7 @@ def random_traps(seed: int) -> list[Scenario]:
     two rows of cups, two spirals, two mazes, a triangle field and a cluttered world."""
     import random
 
-    from nspmr.generate import cup_row, maze, random_polygons, spiral, triangles, u_cup
+    from nspmr.scenarios.generate import cup_row, maze, random_polygons, spiral, triangles, u_cup
 
     rng = random.Random(seed)
     worlds = [u_cup(width=rng.uniform(2.5, 6), depth=rng.uniform(3, 8), gap=rng.uniform(1.5, 4),

@@ -11,19 +11,19 @@ from nspmr.world import PolygonWorld
 
 SRC = pathlib.Path(nspmr.__file__).parent
 
-# lower layers never import higher ones (scenario -> world -> sensing -> planner -> ...)
-LAYERS = {
-    "_kernels": 0, "_version": 0, "observation": 0,
-    "errors": 0, "_grid_kernels": 0, "noise": 0.5,
-    "world": 1, "grid": 1, "maps": 1.5, "dynamic": 1.5,
-    "scenario": 2, "sensing": 2,
-    "generate": 3, "worlds": 3,
-    "planners": 4,
-    "result": 5,
-    "simulator": 6,
-    "api": 7, "reference": 7,
-    "plots": 8, "animate": 8.5, "reproduce": 8, "bench": 8, "report": 8,
-    "cli": 9, "__init__": 9, "__main__": 10,
+# The subpackages are the layers; a package imports only from its own rank or below.
+# core (shared types) < world < planners < sim < scenarios < api < viz < evaluation < cli
+RANK = {
+    "core": 0, "_version": 0,
+    "world": 1,
+    "planners": 1,          # a planner sees observations only: core and its own package
+    "sim": 2,
+    "scenarios": 3,
+    "api": 4,
+    "viz": 5,
+    "evaluation": 6,
+    "cli": 7,
+    "_moved": 8, "__init__": 8, "__main__": 9,
 }
 
 
@@ -51,37 +51,59 @@ def imports_of(path: pathlib.Path) -> set[str]:
 
 
 def planner_modules():
-    return sorted((SRC / "planners").glob("*.py"))
+    return sorted((SRC / "planners").rglob("*.py"))
 
 
-@pytest.mark.parametrize("path", planner_modules(), ids=lambda p: p.name)
+@pytest.mark.parametrize("path", planner_modules(), ids=lambda p: str(p.relative_to(SRC)))
 def test_planners_never_import_the_world(path):
-    allowed = {"nspmr.observation"}
     for mod in imports_of(path):
         if mod.startswith("nspmr."):
-            assert mod in allowed or mod.startswith("nspmr.planners"), \
+            assert mod.startswith(("nspmr.core", "nspmr.planners")), \
                 f"{path.name} imports {mod}: a planner sees observations only"
         else:
             assert mod.split(".")[0] not in ("shapely",), f"{path.name} imports {mod}"
 
 
 def test_every_registered_planner_lives_in_its_own_module():
-    files = {p.stem for p in planner_modules()} - {"__init__", "base", "boundary"}
-    assert {cls.__module__.rsplit(".", 1)[1] for cls in PLANNERS.values()} == files
+    shared = {"__init__", "base", "boundary"}
+    files = {p.stem for p in (SRC / "planners").glob("*.py")} - shared
+    files |= {p.name for p in (SRC / "planners").iterdir() if (p / "__init__.py").is_file()}
+    files = {f for f in files if not f.startswith("_")}
+    assert {cls.__module__.split(".")[2] for cls in PLANNERS.values()} == files
 
 
-def layer(mod: str) -> int:
-    return LAYERS[mod.split(".")[1]] if mod.count(".") else LAYERS["__init__"]
+def test_every_package_has_a_rank():
+    top = {p.stem for p in SRC.glob("*.py")} | {p.name for p in SRC.iterdir()
+                                                if (p / "__init__.py").is_file()}
+    assert top == set(RANK), "a new top-level module or package needs a place in RANK"
+
+
+def rank(mod: str) -> int:
+    parts = mod.split(".")
+    return RANK[parts[1]] if len(parts) > 1 else RANK["__init__"]
 
 
 @pytest.mark.parametrize("path", sorted(SRC.rglob("*.py")), ids=lambda p: str(p.relative_to(SRC)))
 def test_nothing_below_imports_from_above(path):
     rel = path.relative_to(SRC)
     me = rel.parts[0].removesuffix(".py")
-    mine = LAYERS[me]
+    mine = RANK[me]
     for mod in imports_of(path):
         if mod.startswith("nspmr.") and not mod.startswith(f"nspmr.{me}"):
-            assert layer(mod) <= mine, f"{rel} (layer {mine}) imports {mod} (layer {layer(mod)})"
+            assert rank(mod) <= mine, f"{rel} (rank {mine}) imports {mod} (rank {rank(mod)})"
+            if me == "planners":
+                assert mod.startswith("nspmr.core"), f"{rel} imports {mod}"
+
+
+def test_the_old_module_paths_still_work():
+    import importlib
+    import warnings
+
+    from nspmr._moved import MOVED
+    for old, new in MOVED.items():
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", DeprecationWarning)
+            assert importlib.import_module(old) is importlib.import_module(new)
 
 
 def reachable_objects(root, depth=4):

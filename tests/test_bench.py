@@ -10,11 +10,11 @@ import time
 
 import pytest
 
-from nspmr import bench as b
+from nspmr.evaluation import bench as b
 from nspmr.cli import main
-from nspmr.report import CSV_COLUMNS, load_groups
+from nspmr.evaluation.report import CSV_COLUMNS, load_groups
 
-DEV = os.path.join(os.path.dirname(__file__), "data", "movingai")
+from helpers import DEV, DEV_PAIRS, requires_movingai  # noqa: E402
 EMPTY = (f"{DEV}/empty-16-16.map", f"{DEV}/empty-16-16-even-10.scen")
 ROOM = (f"{DEV}/room-32-32-4.map", f"{DEV}/room-32-32-4-even-10.scen")
 
@@ -34,6 +34,7 @@ def test_spread_takes_every_kth_row():
     assert gaps <= {9, 10}
 
 
+@requires_movingai
 def test_bench_stores_runs_and_resumes(tmp_path, capsys):
     db = str(tmp_path / "r.sqlite")
     argv = ["bench", "--map", EMPTY[0], "--scen", EMPTY[1], "--planners", "nspmr,bug2",
@@ -52,6 +53,7 @@ def test_bench_stores_runs_and_resumes(tmp_path, capsys):
     assert opt[0][0] == pytest.approx(8.07106781)   # the .scen's own optimum
 
 
+@requires_movingai
 def test_report_table_csv_and_plots(tmp_path, capsys):
     db = str(tmp_path / "r.sqlite")
     assert main(["bench", "--map", ROOM[0], "--scen", ROOM[1], "--scenario", "paper-1",
@@ -103,6 +105,7 @@ def test_report_counts_a_correct_unreachable_verdict_as_success(tmp_path, capsys
     assert g.success == 0.0 and g.statuses == {"step_limit": 1}
 
 
+@requires_movingai
 def test_sigkill_halfway_then_resume_gives_one_row_per_run(tmp_path):
     db = str(tmp_path / "k.sqlite")
     argv = [sys.executable, "-m", "nspmr", "bench", "--map", ROOM[0], "--scen", ROOM[1],
@@ -134,6 +137,7 @@ def test_sigkill_halfway_then_resume_gives_one_row_per_run(tmp_path):
     assert f"{partial} already stored" in done.stdout
 
 
+@requires_movingai
 def test_dask_local_cluster_gives_the_local_results(tmp_path):
     pytest.importorskip("distributed")
     tasks = b.make_tasks(b.movingai_tasks(*EMPTY, 5), [("nspmr", {}), ("bug2", {})])

@@ -9,11 +9,11 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import nspmr
-from nspmr.generate import u_cup, walled_goal
-from nspmr.observation import SensorConfig
+from nspmr.scenarios.generate import u_cup, walled_goal
+from nspmr.core.observation import SensorConfig
 from nspmr.planners.boundary import BoundaryFollower, free_clearance, goal_step
-from nspmr.scenario import Scenario
-from nspmr.sensing import RangeSensor
+from nspmr.scenarios.spec import Scenario
+from nspmr.sim.sensing import RangeSensor
 from nspmr.world import PolygonWorld
 
 from helpers import assert_collision_free
@@ -165,7 +165,7 @@ def test_bug_sensor_ring_must_hold_the_lattice_directions():
        st.sampled_from(["bug1", "bug2"]), st.sampled_from(["left", "right"]))
 def test_bugs_reach_every_goal_with_room_to_spare(seed, kind, planner, turn):
     """Where a 0.5 m clearance path exists (standoff 0.3 m), Bug1 and Bug2 always arrive."""
-    from nspmr.generate import random_polygons, triangles
+    from nspmr.scenarios.generate import random_polygons, triangles
 
     from helpers import reachable_with_clearance
 

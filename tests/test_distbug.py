@@ -8,11 +8,11 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import nspmr
-from nspmr.generate import random_polygons, triangles, walled_goal
+from nspmr.scenarios.generate import random_polygons, triangles, walled_goal
 from nspmr.planners.boundary import free_clearance, goal_step
 from nspmr.planners.distbug import DistBug, free_travel
-from nspmr.scenario import Scenario
-from nspmr.sensing import RangeSensor
+from nspmr.scenarios.spec import Scenario
+from nspmr.sim.sensing import RangeSensor
 
 from helpers import assert_collision_free, random_traps, reachable_with_clearance
 

@@ -1,6 +1,5 @@
 """D* Lite (Koenig & Likhachev 2002, Fig. 4): keys, one replan, incremental exactness, runs."""
 
-import glob
 import heapq
 import math
 import os
@@ -12,19 +11,18 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import nspmr
-from nspmr.generate import random_polygons, u_cup, walled_goal
-from nspmr.grid import GridMap
-from nspmr.maps import load_movingai_scen
-from nspmr.observation import Observation, SensorConfig
+from nspmr.scenarios.generate import random_polygons, u_cup, walled_goal
+from nspmr.world.grid import GridMap
+from nspmr.world.maps import load_movingai_scen
+from nspmr.core.observation import Observation, SensorConfig
 from nspmr.planners.dstar_lite import AXIS, DIAG, GOAL, INF, DStarLite
-from nspmr.reference import grid_shortest_path, shortest_path
-from nspmr.scenario import Robot, Scenario
+from nspmr.evaluation.optimum import grid_shortest_path, shortest_path
+from nspmr.scenarios.spec import Robot, Scenario
 
 from helpers import assert_collision_free, reachable_with_clearance
 
-DEV = os.path.join(os.path.dirname(__file__), "data", "movingai")   # the MovingAI dev set
-PAIRS = [(m, s) for m in sorted(glob.glob(f"{DEV}/*.map"))
-         for s in sorted(glob.glob(m[:-4] + "*.scen"))]
+from helpers import DEV, DEV_PAIRS, requires_movingai  # noqa: E402
+PAIRS = DEV_PAIRS
 REACHED, UNREACHABLE = nspmr.Status.REACHED, nspmr.Status.UNREACHABLE
 
 
@@ -443,6 +441,7 @@ def test_a_seeded_walled_goal_is_unreachable_and_a_seeded_cup_reached():
     assert_collision_free(scen, r)
 
 
+@requires_movingai
 def test_its_cells_are_the_map_cells_on_a_movingai_map():
     m, s = PAIRS[2]                                       # room-32-32-4
     scen = nspmr.load_scenario(m, scen=s, row=5)
@@ -452,6 +451,7 @@ def test_its_cells_are_the_map_cells_on_a_movingai_map():
         assert x % 1.0 == pytest.approx(0.5) and y % 1.0 == pytest.approx(0.5)
 
 
+@requires_movingai
 @pytest.mark.parametrize("map_path, scen_path", PAIRS, ids=[os.path.basename(s) for _, s in PAIRS])
 def test_movingai_rows_are_reached_without_collision(map_path, scen_path):
     """Every 10th row of each dev map (all rows are measured in the report, not here)."""
@@ -470,7 +470,7 @@ def test_a_cut_edge_widens_the_search_box_so_a_door_on_its_ring_stays_open():
     # stood on the box's ring beside a door, its northward edge was cut (the move's
     # ray read short at a wall's end) and, with the box not widened for it, the door
     # cells lay outside the graph: a false `unreachable`.
-    from nspmr.generate import SUITES
+    from nspmr.scenarios.generate import SUITES
 
     scen = SUITES["indoor"](100_003 + 8)
     assert shortest_path(scen).reachable

@@ -10,10 +10,10 @@ from hypothesis import strategies as st
 
 import nspmr
 from nspmr.cli import main
-from nspmr.dynamic import DynamicWorld, MovingObstacle
-from nspmr.noise import Noise
+from nspmr.world.dynamic import DynamicWorld, MovingObstacle
+from nspmr.sim.noise import Noise
 from nspmr.planners.base import Action, Planner
-from nspmr.simulator import Run, run
+from nspmr.sim.simulator import Run, run
 from nspmr.world import PolygonWorld
 
 from helpers import assert_collision_free
@@ -152,7 +152,7 @@ def test_faithful_nspmr_can_be_hit_while_crossing():
 
 
 def test_a_seeded_dynamic_suite_ends_cleanly():
-    from nspmr.generate import dynamic_world
+    from nspmr.scenarios.generate import dynamic_world
 
     for seed in range(8):
         scen = dynamic_world(seed)
@@ -211,7 +211,7 @@ def test_range_noise_is_seeded_and_dropout_reads_nothing():
     b = nspmr.simulate(scen, "bug2", noise=Noise(range_sigma=0.03, seed=1))
     c = nspmr.simulate(scen, "bug2", noise=Noise(range_sigma=0.03, seed=2))
     assert a.trajectory == b.trajectory and a.trajectory != c.trajectory
-    from nspmr.noise import NoiseModel
+    from nspmr.sim.noise import NoiseModel
     model = NoiseModel(Noise(dropout=1.0))
     assert np.all(model.ranges(np.array([0.2, 0.5]), 1.0) == 1.0)
 

@@ -8,7 +8,7 @@ import shapely
 from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
-from nspmr.grid import GridMap, GridWorld
+from nspmr.world.grid import GridMap, GridWorld
 
 
 def boxes(grid: GridMap):

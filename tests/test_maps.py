@@ -1,6 +1,5 @@
 """Map loaders (MovingAI, ROS map_server, images) and the grid reference optimum."""
 
-import glob
 import os
 
 import numpy as np
@@ -8,21 +7,22 @@ import pytest
 
 import nspmr
 from nspmr.cli import main
-from nspmr.maps import (load_image_map, load_movingai_map, load_movingai_scen, load_ros_map,
+from nspmr.world.maps import (load_image_map, load_movingai_map, load_movingai_scen, load_ros_map,
                         movingai_centre)
-from nspmr.reference import grid_shortest_path
-from nspmr.scenario import ScenarioError
+from nspmr.evaluation.optimum import grid_shortest_path
+from nspmr.scenarios.spec import ScenarioError
 
 
-DEV = os.path.join(os.path.dirname(__file__), "data", "movingai")   # the MovingAI dev set
-PAIRS = [(m, s) for m in sorted(glob.glob(f"{DEV}/*.map"))
-         for s in sorted(glob.glob(m[:-4] + "*.scen"))]
+from helpers import DEV, DEV_PAIRS, requires_movingai  # noqa: E402
+PAIRS = DEV_PAIRS
 
 
+@requires_movingai
 def test_the_dev_set_is_there():
     assert len(PAIRS) == 3
 
 
+@requires_movingai
 @pytest.mark.parametrize("map_path, scen_path", PAIRS, ids=[os.path.basename(s) for _, s in PAIRS])
 def test_astar_matches_every_scen_optimum(map_path, scen_path):
     grid = load_movingai_map(map_path)
@@ -33,6 +33,7 @@ def test_astar_matches_every_scen_optimum(map_path, scen_path):
         assert sp.length == pytest.approx(r.optimal_length, abs=1e-4), r.row
 
 
+@requires_movingai
 def test_movingai_coordinates_put_the_origin_top_left():
     grid = load_movingai_map(f"{DEV}/room-32-32-4.map")
     with open(f"{DEV}/room-32-32-4.map") as f:
@@ -44,6 +45,7 @@ def test_movingai_coordinates_put_the_origin_top_left():
     assert movingai_centre(grid, 0, 0) == (0.5, 31.5)
 
 
+@requires_movingai
 def test_a_scen_row_becomes_a_scenario_and_runs(tmp_path):
     scen = nspmr.load_scenario(f"{DEV}/room-32-32-4.map", scen=f"{DEV}/room-32-32-4-even-10.scen",
                                row=3)

@@ -9,10 +9,10 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import nspmr
-from nspmr.generate import u_cup, wall
-from nspmr.observation import Observation
+from nspmr.scenarios.generate import u_cup, wall
+from nspmr.core.observation import Observation
 from nspmr.planners.nspmr import NSPMR
-from nspmr.scenario import Robot, Scenario
+from nspmr.scenarios.spec import Robot, Scenario
 
 from helpers import assert_collision_free, lattice_reachable
 

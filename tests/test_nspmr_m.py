@@ -1,6 +1,5 @@
 """nspmr-m (NSPMR with memory): the memory, the any-angle checks, D* Lite, whole runs."""
 
-import glob
 import heapq
 import math
 import os
@@ -15,19 +14,19 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import nspmr
-from nspmr.generate import indoor, maze, u_cup, walled_goal
-from nspmr.maps import load_movingai_scen
-from nspmr.observation import Observation
+from nspmr.scenarios.generate import indoor, maze, u_cup, walled_goal
+from nspmr.world.maps import load_movingai_scen
+from nspmr.core.observation import Observation
 from nspmr.planners.nspmr import NSPMR
 from nspmr.planners.nspmr_m import (AXIS, COST, DIAG, INF, LEN, NSPMRM, Memory, Search,
                                     edge_key, ij_of, node_of)
-from nspmr.reference import shortest_path
+from nspmr.evaluation.optimum import shortest_path
 
 from helpers import assert_collision_free
 
 E, NE, N, NW, W, SW, S, SE = range(8)
 P = 0.1                                   # the lattice pitch of step 0.2
-DEV = os.path.join(os.path.dirname(__file__), "data", "movingai")
+from helpers import DEV, DEV_PAIRS, requires_movingai  # noqa: E402
 
 
 def observe(planner, position, ranges, goal_range=None):
@@ -351,13 +350,13 @@ def test_a_walled_goal_or_a_walled_start_is_unreachable(size):
 def movingai_rows(per_file=12, seed=6):
     rng = random.Random(seed)
     rows = []
-    for m in sorted(glob.glob(f"{DEV}/*.map")):
-        for s in sorted(glob.glob(m[:-4] + "*.scen")):
-            n = len(load_movingai_scen(s))
-            rows += [(m, s, k) for k in sorted(rng.sample(range(n), per_file))]
+    for m, s in DEV_PAIRS:
+        n = len(load_movingai_scen(s))
+        rows += [(m, s, k) for k in sorted(rng.sample(range(n), per_file))]
     return rows
 
 
+@requires_movingai
 def test_movingai_rows_nobody_tuned_for():
     ratios = []
     cells = {}

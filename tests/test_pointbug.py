@@ -9,13 +9,13 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import nspmr
-from nspmr.generate import random_polygons, triangles, walled_goal
-from nspmr.observation import Observation, SensorConfig
+from nspmr.scenarios.generate import random_polygons, triangles, walled_goal
+from nspmr.core.observation import Observation, SensorConfig
 from nspmr.planners.pointbug import (UNLIMITED_RANGE, PointBug, approach, seen_surface,
                                      sudden_points)
-from nspmr.reference import shortest_path
-from nspmr.scenario import Scenario
-from nspmr.sensing import RangeSensor
+from nspmr.evaluation.optimum import shortest_path
+from nspmr.scenarios.spec import Scenario
+from nspmr.sim.sensing import RangeSensor
 from nspmr.world import PolygonWorld
 
 from helpers import assert_collision_free, seeded_traps

@@ -7,8 +7,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import nspmr
-from nspmr.reference import shortest_path
-from nspmr.scenario import Scenario
+from nspmr.evaluation.optimum import shortest_path
+from nspmr.scenarios.spec import Scenario
 
 
 def test_paper1_optimum_is_36_32():

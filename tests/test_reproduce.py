@@ -6,7 +6,7 @@ import pytest
 
 import nspmr
 from nspmr.cli import main
-from nspmr.reproduce import PAPER_TABLE5, reproduce
+from nspmr.evaluation.reproduce import PAPER_TABLE5, reproduce
 
 
 @pytest.fixture(scope="module")
@@ -61,7 +61,7 @@ def test_every_registered_planner_reaches_the_goal_on_paper1():
 
 
 def test_the_study_lists_every_planner_by_default():
-    from nspmr.reproduce import RANGES, jobs
+    from nspmr.evaluation.reproduce import RANGES, jobs
 
     labels = {(j.scenario, j.label) for j in jobs()}
     for name in nspmr.PLANNERS:

@@ -10,17 +10,17 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import nspmr
-from nspmr.generate import maze, random_polygons, spiral, u_cup, walled_goal
-from nspmr.observation import Observation, SensorConfig
+from nspmr.scenarios.generate import maze, random_polygons, spiral, u_cup, walled_goal
+from nspmr.core.observation import Observation, SensorConfig
 from nspmr.planners.boundary import free_clearance, goal_step
 from nspmr.planners.tangentbug import (TangentBug, aimed, continuity_labels, free_lengths,
                                        ltg_nodes, range_breaks)
-from nspmr.reference import shortest_path
-from nspmr.sensing import RangeSensor
+from nspmr.evaluation.optimum import shortest_path
+from nspmr.sim.sensing import RangeSensor
 
 from helpers import assert_collision_free, reachable_with_clearance, seeded_traps
 
-DEV = os.path.join(os.path.dirname(__file__), "data", "movingai")   # the MovingAI dev set
+from helpers import DEV, DEV_PAIRS, requires_movingai  # noqa: E402
 S = 0.3                      # the default standoff
 GAP, LINE = 2 * S, 0.5 * S   # what the planner passes to ltg_nodes by default
 
@@ -231,6 +231,7 @@ def test_each_leave_lowers_the_record():
         assert all(b < a - 0.5 * p.leave_margin for a, b in zip(records, records[1:]))
 
 
+@requires_movingai
 def test_the_robot_follows_the_blocking_obstacle_not_the_pursued_nodes():
     """Step 3: the obstacle followed is the one that blocks [x, T].  In room-32-32-4 row 5
     the robot stops under a wall (y = 11) that blocks the goal, pursuing the corner of a

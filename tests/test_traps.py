@@ -3,9 +3,9 @@
 import pytest
 
 import nspmr
-from nspmr.generate import walled_goal
-from nspmr.reference import shortest_path
-from nspmr.scenario import Robot, Scenario
+from nspmr.scenarios.generate import walled_goal
+from nspmr.evaluation.optimum import shortest_path
+from nspmr.scenarios.spec import Robot, Scenario
 
 from helpers import assert_collision_free, seeded_traps
 
@@ -60,7 +60,7 @@ def test_builtin_traps_at_the_default_pitch():
 
 
 def test_the_traps_suite_is_seeded_and_reachable():
-    from nspmr.generate import SUITES
+    from nspmr.scenarios.generate import SUITES
 
     worlds = [SUITES["traps"](seed) for seed in range(12)]
     assert {w.name.split("-", 2)[2] for w in worlds} == {"u-cup", "cup-row", "spiral", "maze"}

@@ -9,14 +9,14 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import nspmr
-from nspmr.generate import random_polygons, triangles, wall, \
+from nspmr.scenarios.generate import random_polygons, triangles, wall, \
     walled_goal
-from nspmr.observation import SensorConfig
+from nspmr.core.observation import SensorConfig
 from nspmr.planners.boundary import free_clearance
 from nspmr.planners.distbug import free_travel
 from nspmr.planners.visbug import BLOCKED, FREE, UNKNOWN, VisBug, _View
-from nspmr.scenario import Scenario
-from nspmr.sensing import RangeSensor
+from nspmr.scenarios.spec import Scenario
+from nspmr.sim.sensing import RangeSensor
 from nspmr.world import PolygonWorld
 
 from helpers import assert_collision_free, random_traps, reachable_with_clearance

@@ -8,7 +8,7 @@ import shapely
 from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
-from nspmr.generate import random_polygons
+from nspmr.scenarios.generate import random_polygons
 from nspmr.world import EdgeGrid, PolygonWorld, polygon_edges
 
 

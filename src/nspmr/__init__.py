@@ -10,20 +10,28 @@ Quick start::
     scen = nspmr.load_scenario("paper-1")
     result = nspmr.simulate(scen, planner="nspmr")
     print(result.status, result.path_length)
+
+The subpackages are the layers, data flowing one way: ``core`` (shared
+types) < ``world`` < ``planners`` < ``sim`` < ``scenarios`` < ``api`` <
+``viz`` < ``evaluation`` < ``cli``.
 """
 
 from __future__ import annotations
 
-from ._version import __version__
-from .api import default_max_steps, load_scenario, simulate
-from .observation import Observation, SensorConfig
-from .planners import PLANNERS, Action, Planner, make_planner
-from .result import Result, Status
-from .scenario import Scenario, ScenarioError
-from .world import PolygonWorld
+from nspmr import _moved
+from nspmr._version import __version__
+from nspmr.api import default_max_steps, load_scenario, simulate
+from nspmr.core import (Action, InputError, NspmrError, Observation, ScenarioError, SensorConfig,
+                        Status)
+from nspmr.planners import PLANNERS, Planner, make_planner
+from nspmr.scenarios.spec import Scenario
+from nspmr.sim.result import Result
+from nspmr.world.polygon import PolygonWorld
+
+_moved.install()
 
 __all__ = [
     "__version__", "load_scenario", "simulate", "default_max_steps", "Scenario", "ScenarioError",
     "Result", "Status", "Observation", "SensorConfig", "Planner", "Action", "PLANNERS",
-    "make_planner", "PolygonWorld",
+    "make_planner", "PolygonWorld", "NspmrError", "InputError",
 ]

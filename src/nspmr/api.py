@@ -7,14 +7,14 @@ import os
 
 from dataclasses import replace
 
-from . import maps
-from .noise import Noise
-from .observation import Point
+from nspmr.world import maps
+from nspmr.sim.noise import Noise
+from nspmr.core.observation import Point
 from .planners import Planner, make_planner
-from .result import Result
-from .scenario import Robot, Scenario, ScenarioError, read_scenario, validate_placement
-from .simulator import Run, run
-from .worlds import BUILTIN
+from nspmr.sim.result import Result
+from nspmr.scenarios.spec import Robot, Scenario, ScenarioError, read_scenario, validate_placement
+from nspmr.sim.simulator import Run, run
+from nspmr.scenarios.catalogue import BUILTIN
 
 #: NSPMR's depth-first search uses each (lattice point, direction) pair at most
 #: once forward and once back, so 16 moves per lattice point bound it in a

@@ -68,7 +68,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from ..observation import Observation, Point, SensorConfig
+from nspmr.core.observation import Observation, Point, SensorConfig
 from .base import Action
 from .boundary import BoundaryFollowingPlanner, dense_ring, free_clearance, free_travel
 

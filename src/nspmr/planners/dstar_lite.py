@@ -121,7 +121,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..observation import Observation, Point, SensorConfig
+from nspmr.core.observation import Observation, Point, SensorConfig
 from .base import Action, Planner
 
 INF = math.inf

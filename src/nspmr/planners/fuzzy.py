@@ -106,7 +106,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..observation import Observation, Point, SensorConfig
+from nspmr.core.observation import Observation, Point, SensorConfig
 from .base import Action, Planner
 
 _TWO_PI = 2.0 * math.pi

@@ -63,7 +63,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from ..observation import Observation, Point, SensorConfig
+from nspmr.core.observation import Observation, Point, SensorConfig
 from .base import Action, Planner
 
 # direction k: lattice offset (DI[k], DJ[k]) at angle k * 45 deg

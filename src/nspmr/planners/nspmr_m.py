@@ -117,7 +117,7 @@ import heapq
 import math
 from dataclasses import dataclass
 
-from ..observation import Observation, Point, SensorConfig
+from nspmr.core.observation import Observation, Point, SensorConfig
 from .base import Action, Planner
 from .nspmr import ANGLES, DI, DJ
 

@@ -94,7 +94,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..observation import Observation, Point, SensorConfig
+from nspmr.core.observation import Observation, Point, SensorConfig
 from .base import Action, Planner
 
 UNLIMITED_RANGE = 1e4                 # the "unlimited" ring (m)

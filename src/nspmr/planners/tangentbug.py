@@ -136,7 +136,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..observation import Observation, Point, SensorConfig
+from nspmr.core.observation import Observation, Point, SensorConfig
 from .base import Action
 from .boundary import BoundaryFollower, BoundaryFollowingPlanner, distance, free_clearance
 

@@ -98,7 +98,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..observation import Observation, Point, SensorConfig
+from nspmr.core.observation import Observation, Point, SensorConfig
 from .base import Action
 from .boundary import (DI, DJ, BoundaryFollower, dense_ring, distance, free_clearance,
                        free_travel, segment_intersection)

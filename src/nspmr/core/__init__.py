@@ -1,0 +1,16 @@
+"""The bottom layer: the types every other layer shares.
+
+``Point``, ``SensorConfig`` and ``Observation`` (what a robot knows each step),
+``Action`` and ``Event`` (what a planner answers and marks), ``Status`` (how a
+run stopped) and the exception family for bad input.  Nothing here imports
+any other part of the package, so planners can use it without reaching the
+world.
+"""
+
+from nspmr.core.actions import Action, Event
+from nspmr.core.errors import DatabaseError, InputError, NspmrError, OptionError, ScenarioError
+from nspmr.core.observation import Observation, Point, SensorConfig
+from nspmr.core.status import Status
+
+__all__ = ["Action", "DatabaseError", "Event", "InputError", "OptionError", "NspmrError", "Observation", "Point", "ScenarioError",
+           "SensorConfig", "Status"]

@@ -1,0 +1,37 @@
+"""The exception family for bad input.
+
+``NspmrError`` is the root of every error the package raises on purpose.
+``InputError`` (also a ``ValueError``) is bad input: a file, a key, a flag or
+an argument; ``str()`` is one line naming the source, the key and the
+problem, and the command line turns exactly these into ``error: ...`` and
+exit code 2.  ``ScenarioError`` (a scenario or map file), ``OptionError`` (a
+planner option) and ``DatabaseError`` (a benchmark database) are the kinds
+of bad input.  Anything else that escapes is a bug.
+"""
+
+from __future__ import annotations
+
+
+class NspmrError(Exception):
+    """The root of every error nspmr raises on purpose."""
+
+
+class InputError(NspmrError, ValueError):
+    """Bad input; ``str()`` is one line naming the source and key."""
+
+    def __init__(self, source: str, key: str | None, problem: str) -> None:
+        self.source, self.key, self.problem = source, key, problem
+        where = f"{source}: {key}" if key else source
+        super().__init__(f"{where}: {problem}")
+
+
+class ScenarioError(InputError):
+    """A bad scenario, map file or map option."""
+
+
+class OptionError(InputError):
+    """A bad planner configuration or option value."""
+
+
+class DatabaseError(InputError):
+    """A benchmark database that cannot be used (foreign, newer, or a bad ``--db``/``--dask``)."""

@@ -1,0 +1,271 @@
+"""``nspmr report``: success rates and normalised lengths from a bench database."""
+
+from __future__ import annotations
+
+import csv
+import math
+import os
+import sqlite3
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from nspmr.core.errors import ScenarioError
+
+CORRECT_UNREACHABLE = "unreachable (correct)"   # the verdict, on a world labelled unreachable
+CSV_COLUMNS = ["map", "row", "planner", "status", "path_length", "optimal_length", "steps",
+               "planning_time_s"]
+
+
+@dataclass
+class Group:
+    """The runs of one planner configuration on one map."""
+
+    planner: str
+    config: str
+    map: str
+    statuses: dict[str, int] = field(default_factory=dict)
+    noise: str = ""
+    ratios: list[float] = field(default_factory=list)        # successful runs only
+    per_step: list[float] = field(default_factory=list)      # planning seconds per step
+
+    @property
+    def runs(self) -> int:
+        return sum(self.statuses.values())
+
+    @property
+    def success(self) -> float:
+        """Reached goals, plus correct ``unreachable`` verdicts on worlds the
+        reference planner labelled unreachable."""
+        good = self.statuses.get("reached", 0) + self.statuses.get(CORRECT_UNREACHABLE, 0)
+        return good / self.runs if self.runs else math.nan
+
+    def quantile(self, q: float) -> float:
+        return float(np.quantile(self.ratios, q)) if self.ratios else math.nan
+
+    @property
+    def step_time(self) -> float:
+        return float(np.median(self.per_step)) if self.per_step else math.nan
+
+
+def _open(db: str) -> sqlite3.Connection:
+    if not os.path.isfile(db):
+        raise ScenarioError(db, None, "no such database file")
+    try:
+        conn = sqlite3.connect(f"file:{db}?mode=ro", uri=True)
+        conn.execute("SELECT count(*) FROM runs").fetchone()
+    except sqlite3.DatabaseError as e:
+        raise ScenarioError(db, None, f"not a bench database: {e}") from None
+    return conn
+
+
+def config_label(planner: str, options: str, sensor_range) -> str:
+    """``NAME:KEY=VALUE...`` as ``--planners`` takes it, plus `` d=R`` for a swept range."""
+    import json
+
+    label = planner
+    for key, value in sorted(json.loads(options or "{}").items()):
+        shown = str(value).lower() if isinstance(value, bool) else value
+        label += f":{key}={shown}"
+    if sensor_range is not None:
+        label += f" d={sensor_range:g}"
+    return label
+
+
+def noise_label(noise: str) -> str:
+    """A short label of a noise setting (without its seed)."""
+    import json
+
+    d = {k: v for k, v in json.loads(noise or "{}").items() if k != "seed" and v}
+    return ",".join(f"{k}={v:g}" for k, v in sorted(d.items()))
+
+
+def load_groups(db: str) -> list[Group]:
+    conn = _open(db)
+    rows = conn.execute(
+        "SELECT c.planner, c.options, c.sensor_range, r.map, r.status, r.path_length, "
+        "r.optimal_length, r.steps, r.planning_time_s, r.noise, r.reachable FROM runs r "
+        "JOIN planner_configs c ON c.id = r.config_id ORDER BY r.map, c.id").fetchall()
+    conn.close()
+    groups: dict[tuple[str, str, str], Group] = {}
+    for planner, options, d, mp, status, length, opt, steps, ptime, noise, reachable in rows:
+        if status == "unreachable" and reachable == 0:
+            status = CORRECT_UNREACHABLE
+        label = config_label(planner, options, d)
+        nl = noise_label(noise)
+        g = groups.setdefault((label, mp, nl), Group(planner, label, mp, noise=nl))
+        g.statuses[status] = g.statuses.get(status, 0) + 1
+        if status == "reached" and opt:
+            g.ratios.append(length / opt)
+        if steps:
+            g.per_step.append(ptime / steps)
+    return list(groups.values())
+
+
+ALL_MAPS = "(all maps)"
+
+
+def pooled(groups: list[Group]) -> list[Group]:
+    """One group per planner configuration (and noise level) over every map,
+    each run counted once; empty when the runs cover a single map."""
+    if len({g.map for g in groups}) < 2:
+        return []
+    out: dict[tuple[str, str], Group] = {}
+    for g in groups:
+        p = out.setdefault((g.config, g.noise), Group(g.planner, g.config, ALL_MAPS,
+                                                      noise=g.noise))
+        for status, n in g.statuses.items():
+            p.statuses[status] = p.statuses.get(status, 0) + n
+        p.ratios.extend(g.ratios)
+        p.per_step.extend(g.per_step)
+    return list(out.values())
+
+
+def _f(x: float, digits: int = 3) -> str:
+    return "-" if not math.isfinite(x) else f"{x:.{digits}f}"
+
+
+def table(groups: list[Group]) -> str:
+    """A markdown table: one line per planner configuration and map."""
+    noisy = any(g.noise for g in groups)
+    lines = ["| map | planner | " + ("noise | " if noisy else "") + "runs | success "
+             "| median ÷ opt | p90 ÷ opt | failures | planning / step (ms) |",
+             "|---|---|" + ("---|" if noisy else "") + "---:|---:|---:|---:|---|---:|"]
+    ordered = sorted(groups, key=lambda g: (g.map, g.config, g.noise))
+    for g in ordered + sorted(pooled(groups), key=lambda g: (g.config, g.noise)):
+        fails = ", ".join(f"{s} {n}" for s, n in sorted(g.statuses.items())
+                          if s not in ("reached", CORRECT_UNREACHABLE))
+        noise = f"{g.noise or 'none'} | " if noisy else ""
+        lines.append(f"| {g.map} | {g.config} | {noise}{g.runs} | {100 * g.success:.1f} % "
+                     f"| {_f(g.quantile(0.5))} | {_f(g.quantile(0.9))} | {fails or '-'} "
+                     f"| {_f(1e3 * g.step_time, 4)} |")
+    return "\n".join(lines)
+
+
+def pivot(groups: list[Group]) -> str:
+    """A markdown table with a row per map and a column per planner configuration.
+
+    Each cell is the success rate and the median length / optimum of the
+    successful runs; a single run shows its status instead of a rate.
+    """
+    configs = sorted({g.config for g in groups}, key=lambda c: [g.config for g in groups].index(c))
+    both = groups + pooled(groups)
+    maps = sorted({(g.map, g.noise) for g in groups}) + sorted(
+        {(g.map, g.noise) for g in both if g.map == ALL_MAPS})
+    by = {(g.map, g.noise, g.config): g for g in both}
+    head = "| map | " + " | ".join(configs) + " |"
+    lines = [head, "|---|" + "---:|" * len(configs)]
+    for mp, noise in maps:
+        cells = []
+        for c in configs:
+            g = by.get((mp, noise, c))
+            if g is None:
+                cells.append("")
+            elif g.runs == 1:
+                status = next(iter(g.statuses))
+                cells.append(f"{_f(g.quantile(0.5), 2)}" if status == "reached"
+                             else "unreachable ✓" if status == CORRECT_UNREACHABLE else status)
+            else:
+                rate = 100 * g.success
+                shown = f"{rate:.0f}" if rate in (0.0, 100.0) else f"{rate:.1f}"
+                cells.append(f"{shown} % / {_f(g.quantile(0.5), 2)}")
+        name = mp + (f" [{noise}]" if noise else "")
+        lines.append(f"| {name} | " + " | ".join(cells) + " |")
+    return "\n".join(lines)
+
+
+def write_csv(db: str, path: str) -> int:
+    conn = _open(db)
+    rows = conn.execute(
+        "SELECT r.map, r.row, c.planner, r.status, r.path_length, r.optimal_length, r.steps, "
+        "r.planning_time_s FROM runs r JOIN planner_configs c ON c.id = r.config_id "
+        "ORDER BY r.map, r.row, c.id").fetchall()
+    conn.close()
+    try:
+        with open(path, "w", newline="", encoding="utf-8") as f:
+            w = csv.writer(f)
+            w.writerow(CSV_COLUMNS)
+            w.writerows(rows)
+    except OSError as e:
+        raise ScenarioError(path, "--csv", f"cannot write: {e.strerror}") from None
+    return len(rows)
+
+
+def noise_order(label: str) -> tuple:
+    """Noise levels in reading order: none, range noise, with dropout, then odometry; by size."""
+    if not label:
+        return (0, 0.0)
+    parts = dict(part.split("=") for part in label.split(","))
+    kind = 3 if ("heading_sigma" in parts or "scale_sigma" in parts) else \
+        2 if "dropout" in parts else 1
+    return (kind, sum(float(v) for v in parts.values()))
+
+
+def noise_plot(groups: list[Group], out_dir: str) -> str | None:
+    """Success rate against noise level, one panel per map, one line per planner."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    levels = sorted({g.noise for g in groups}, key=noise_order)
+    if len(levels) < 2:
+        return None
+    maps = sorted({g.map for g in groups})
+    fig, axes = plt.subplots(1, len(maps), figsize=(5.5 * len(maps) + 1, 4.5), squeeze=False)
+    for ax, mp in zip(axes[0], maps):
+        for config in sorted({g.config for g in groups if g.map == mp}):
+            by = {g.noise: g for g in groups if g.map == mp and g.config == config}
+            ys = [100 * by[lv].success if lv in by else math.nan for lv in levels]
+            ax.plot(range(len(levels)), ys, marker="o", label=config)
+        ax.set_xticks(range(len(levels)))
+        ax.set_xticklabels([lv or "none" for lv in levels], rotation=35, ha="right", fontsize=7)
+        ax.set_ylim(-5, 105)
+        ax.set_ylabel("success rate (%)")
+        ax.set_title(mp, fontsize=9)
+        ax.grid(True, linewidth=0.3)
+        ax.legend(fontsize=7)
+    fig.tight_layout()
+    path = os.path.join(out_dir, "noise.png")
+    fig.savefig(path, dpi=100)
+    plt.close(fig)
+    return path
+
+
+def plots(groups: list[Group], out_dir: str) -> list[str]:
+    """Box plots of normalised length and success bars, one panel per map (and noise)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    maps = sorted({g.map for g in groups})
+    written = []
+    extra = noise_plot(groups, out_dir)
+    if extra:
+        written.append(extra)
+    for what in ("lengths", "success"):
+        fig, axes = plt.subplots(1, len(maps), figsize=(4.5 * len(maps) + 1, 4.5), squeeze=False)
+        for ax, mp in zip(axes[0], maps):
+            gs = sorted((g for g in groups if g.map == mp),
+                        key=lambda g: (g.config, noise_order(g.noise)))
+            labels = [g.config + (f" [{g.noise}]" if g.noise else "") for g in gs]
+            if what == "lengths":
+                data = [g.ratios or [math.nan] for g in gs]
+                ax.boxplot(data, showfliers=True)
+                ax.set_ylabel("path length ÷ optimum (successful runs)")
+                ax.axhline(1.0, color="0.5", linewidth=0.8, linestyle="--")
+                ax.set_yscale("log")
+            else:
+                ax.bar(range(1, len(gs) + 1), [100 * g.success for g in gs], color="tab:blue")
+                ax.set_ylabel("success rate (%)")
+                ax.set_ylim(0, 105)
+            ax.set_xticks(range(1, len(gs) + 1))
+            ax.set_xticklabels(labels, rotation=30, ha="right", fontsize=8)
+            ax.set_title(mp, fontsize=9)
+        fig.tight_layout()
+        path = os.path.join(out_dir, f"{what}.png")
+        fig.savefig(path, dpi=100)
+        plt.close(fig)
+        written.append(path)
+    return written

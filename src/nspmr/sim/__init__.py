@@ -1,0 +1,6 @@
+"""Sensing and simulation: the world turned into observations, a planner's actions into motion.
+
+:mod:`.sensing` (the range ring), :mod:`.noise` (sensor and odometry noise),
+:mod:`.simulator` (motion, collision checks, time, stop statuses) and
+:mod:`.result` (the outcome of a run, with its provenance).
+"""

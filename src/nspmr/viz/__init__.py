@@ -1,0 +1,1 @@
+"""Pictures: static plots (:mod:`.plots`) and animations (:mod:`.animate`) of runs."""

@@ -1,0 +1,149 @@
+"""Animations of runs: the robot, its sensor rays, moving obstacles, the growing trajectory.
+
+``animate(path, scenario, results)`` writes a GIF (matplotlib's Pillow
+writer) or an MP4 (its ffmpeg writer, where ffmpeg is installed).  Runs are
+shown on one clock: frame k is the moment k / (frames - 1) of the longest
+run's simulated time, and each panel shows its robot where it was then.
+Long runs are thinned to at most ``max_frames`` frames.
+"""
+
+from __future__ import annotations
+
+import bisect
+import math
+import os
+from typing import Sequence
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+from matplotlib import animation  # noqa: E402
+from matplotlib.collections import LineCollection  # noqa: E402
+from matplotlib.patches import Polygon as PolygonPatch  # noqa: E402
+
+from nspmr.core.errors import ScenarioError  # noqa: E402
+from nspmr.viz.plots import COLORS, draw_scenario  # noqa: E402
+from nspmr.sim.result import Result  # noqa: E402
+from nspmr.scenarios.spec import Scenario  # noqa: E402
+
+EXTENSIONS = (".gif", ".mp4")
+MAX_BYTES = 10 * 1024 * 1024
+
+
+def check_path(path: str) -> None:
+    """Raise ScenarioError for a path we cannot write an animation to."""
+    ext = os.path.splitext(path)[1].lower()
+    if ext not in EXTENSIONS:
+        raise ScenarioError(path, "--animate", f"unknown animation extension {ext or '(none)'} "
+                            "(use .gif, or .mp4 where ffmpeg is installed)")
+    if ext == ".mp4" and not animation.writers.is_available("ffmpeg"):
+        raise ScenarioError(path, "--animate", "an .mp4 needs ffmpeg, which is not installed "
+                            "(use .gif)")
+    parent = os.path.dirname(os.path.abspath(path))
+    if not os.path.isdir(parent):
+        raise ScenarioError(path, "--animate", f"directory {parent} does not exist")
+
+
+def _index_at(result: Result, t: float) -> int:
+    times = result.times or list(range(len(result.trajectory)))
+    return max(0, bisect.bisect_right(times, t) - 1)
+
+
+def animate(path: str, scenario: Scenario, results: Sequence[Result], max_frames: int = 200,
+            fps: int = 20, max_rays: int = 72) -> int:
+    """Write the animation; return the number of frames."""
+    check_path(path)
+    world = scenario.world()
+    end = max((r.times[-1] if r.times else len(r.trajectory) - 1) for r in results)
+    steps = max(len(r.trajectory) for r in results)
+    frames = max(2, min(max_frames, steps))
+    clock = np.linspace(0.0, end, frames) if end > 0 else np.zeros(frames)
+    n = len(results)
+    cols = min(n, 3)
+    rows = math.ceil(n / cols)
+    fig, axes = plt.subplots(rows, cols, figsize=(4.6 * cols, 4.2 * rows), squeeze=False,
+                             dpi=72)
+    panels = []
+    for k, (ax, r) in enumerate(zip(axes.ravel(), results)):
+        draw_scenario(ax, scenario)
+        color = COLORS[k % len(COLORS)]
+        line, = ax.plot([], [], color=color, linewidth=1.2, zorder=3)
+        dot, = ax.plot([], [], "o", color=color, markersize=6, zorder=6)
+        every = max(1, r.sensor.rays // max_rays)
+        angles = np.arange(0, r.sensor.rays, every) * (2 * math.pi / r.sensor.rays)
+        rays = LineCollection([], colors=color, linewidths=0.4, alpha=0.5, zorder=2)
+        ax.add_collection(rays)
+        movers = [ax.add_patch(PolygonPatch(m.polygon, closed=True, facecolor="tab:purple",
+                                            alpha=0.6, zorder=2))
+                  for m in scenario.dynamic_obstacles]
+        title = ax.text(0.02, 0.98, "", transform=ax.transAxes, va="top", fontsize=9,
+                        bbox=dict(facecolor="white", alpha=0.8, edgecolor="none"), zorder=7)
+        ax.set_title(r.planner)
+        panels.append((r, line, dot, angles, rays, movers, title))
+    for ax in axes.ravel()[n:]:
+        ax.set_visible(False)
+    fig.tight_layout()
+    # everything that does not move is drawn once; each frame redraws the rest
+    # over a copy of that background (blitting)
+    canvas = fig.canvas
+    animated = [a for _, line, dot, _, rays, movers, title in panels
+                for a in (line, dot, rays, *movers, title)]
+    for a in animated:
+        a.set_animated(True)
+    canvas.draw()
+    backgrounds = [canvas.copy_from_bbox(ax.bbox) for ax in axes.ravel()[:n]]
+    images = []
+    for f in range(frames):
+        t = float(clock[f])
+        for (r, line, dot, angles, rays, movers, title), ax, bg in zip(panels, axes.ravel(),
+                                                                          backgrounds):
+            canvas.restore_region(bg)
+            i = _index_at(r, t)
+            pts = r.trajectory[:i + 1]
+            line.set_data([p[0] for p in pts], [p[1] for p in pts])
+            x, y = pts[-1]
+            dot.set_data([x], [y])
+            c, si = np.cos(angles), np.sin(angles)
+            dist = world.ray_distances((x, y), c, si, r.sensor.range, t)
+            rays.set_segments(np.stack([np.column_stack([np.full_like(c, x), np.full_like(c, y)]),
+                                        np.column_stack([x + dist * c, y + dist * si])], axis=1))
+            for patch, m in zip(movers, scenario.dynamic_obstacles):
+                patch.set_xy(m.at(t))
+            done = i == len(r.trajectory) - 1
+            title.set_text(f"{r.planner}: t = {t:.2f} s" + (f", {r.status.value}" if done else ""))
+            for a in (*movers, rays, line, dot, title):
+                ax.draw_artist(a)
+        canvas.blit(fig.bbox)
+        images.append(np.asarray(canvas.buffer_rgba())[..., :3].copy())
+    plt.close(fig)
+    _write(path, images, fps)
+    if os.path.getsize(path) > MAX_BYTES and max_frames > 40:
+        return animate(path, scenario, results, max_frames=max_frames // 2, fps=fps,
+                       max_rays=max_rays)
+    return frames
+
+
+def _write(path: str, images: list[np.ndarray], fps: int) -> None:
+    if path.lower().endswith(".gif"):
+        from PIL import Image
+
+        # one palette, made from the last frame (it holds every colour), for all frames
+        palette = Image.fromarray(images[-1]).quantize(colors=64)
+        frames = [Image.fromarray(im).quantize(palette=palette, dither=Image.Dither.NONE)
+                  for im in images]
+        frames[0].save(path, save_all=True, append_images=frames[1:], loop=0,
+                       duration=max(20, int(1000 / fps)), optimize=True)
+        return
+    h, w = images[0].shape[:2]
+    writer = animation.FFMpegWriter(fps=fps)
+    fig = plt.figure(figsize=(w / 72, h / 72), dpi=72)
+    ax = fig.add_axes((0, 0, 1, 1))
+    ax.set_axis_off()
+    shown = ax.imshow(images[0])
+    with writer.saving(fig, path, dpi=72):
+        for im in images:
+            shown.set_data(im)
+            writer.grab_frame()
+    plt.close(fig)
