@@ -21,7 +21,7 @@ from nspmr.scenarios.spec import Robot, Scenario
 
 from helpers import assert_collision_free, reachable_with_clearance
 
-from helpers import DEV, DEV_PAIRS, requires_movingai  # noqa: E402
+from helpers import DEV_PAIRS, requires_movingai  # noqa: E402
 PAIRS = DEV_PAIRS
 REACHED, UNREACHABLE = nspmr.Status.REACHED, nspmr.Status.UNREACHABLE
 

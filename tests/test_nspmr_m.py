@@ -2,7 +2,6 @@
 
 import heapq
 import math
-import os
 import random
 import statistics
 from dataclasses import replace
@@ -26,7 +25,7 @@ from helpers import assert_collision_free
 
 E, NE, N, NW, W, SW, S, SE = range(8)
 P = 0.1                                   # the lattice pitch of step 0.2
-from helpers import DEV, DEV_PAIRS, requires_movingai  # noqa: E402
+from helpers import DEV_PAIRS, requires_movingai  # noqa: E402
 
 
 def observe(planner, position, ranges, goal_range=None):

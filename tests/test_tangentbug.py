@@ -20,7 +20,7 @@ from nspmr.sim.sensing import RangeSensor
 
 from helpers import assert_collision_free, reachable_with_clearance, seeded_traps
 
-from helpers import DEV, DEV_PAIRS, requires_movingai  # noqa: E402
+from helpers import DEV, requires_movingai  # noqa: E402
 S = 0.3                      # the default standoff
 GAP, LINE = 2 * S, 0.5 * S   # what the planner passes to ltg_nodes by default
 

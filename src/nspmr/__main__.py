@@ -1,5 +1,5 @@
 import sys
 
-from nspmr.cli.commands import main
+from nspmr.cli import main
 
 sys.exit(main())

@@ -1,0 +1,237 @@
+"""The ``nspmr`` argument parser: commands, flags, their types and their ``--help``."""
+
+from __future__ import annotations
+
+import argparse
+import math
+
+from nspmr._version import __version__
+from nspmr.api import load_scenario
+from nspmr.planners import PLANNERS
+from nspmr.scenarios.spec import Scenario
+
+
+class UsageError(Exception):
+    """Bad command-line input: printed as one ``error:`` line, exit 2."""
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message: str) -> None:  # one line, exit 2
+        raise UsageError(f"{message} (see '{self.prog} --help')")
+
+
+def _positive_float(flag: str):
+    def parse(text: str) -> float:
+        try:
+            v = float(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
+        if not math.isfinite(v) or v <= 0:
+            raise argparse.ArgumentTypeError(f"must be a positive finite number, got {text!r}")
+        return v
+    parse.__name__ = flag
+    return parse
+
+
+def _int_at_least(low: int):
+    """An argparse type: a whole number no smaller than ``low``."""
+    def parse(text: str) -> int:
+        try:
+            v = int(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"expected a whole number, got {text!r}") from None
+        if v < low:
+            raise argparse.ArgumentTypeError(
+                f"must be {'at least 1' if low == 1 else f'{low} or more'}, got {text!r}")
+        return v
+    return parse
+
+
+_positive_int = _int_at_least(1)
+_nonneg_int = _int_at_least(0)
+
+
+def _option(text: str) -> tuple[str, object]:
+    key, sep, value = text.partition("=")
+    if not sep or not key:
+        raise argparse.ArgumentTypeError(f"expected KEY=VALUE, got {text!r}")
+    low = value.lower()
+    if low in ("true", "false"):
+        return key, low == "true"
+    for cast in (int, float):
+        try:
+            return key, cast(value)
+        except ValueError:
+            pass
+    return key, value
+
+
+def _point_arg(flag: str):
+    def parse(text: str) -> tuple[float, float]:
+        parts = text.split(",")
+        try:
+            x, y = (float(v) for v in parts)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"expected X,Y, got {text!r}") from None
+        if not (math.isfinite(x) and math.isfinite(y)):
+            raise argparse.ArgumentTypeError(f"must be finite, got {text!r}")
+        return (x, y)
+    parse.__name__ = flag
+    return parse
+
+
+def _add_scenario_args(p: argparse.ArgumentParser) -> None:
+    p.add_argument("scenario", help="a built-in scenario name (see 'nspmr list'), a scenario "
+                   "YAML file, or a map: MovingAI .map, ROS map_server .yaml, .png/.pgm image")
+    p.add_argument("--start", type=_point_arg("--start"), metavar="X,Y",
+                   help="start: a MovingAI cell (x, y from the top) on a .map, metres otherwise")
+    p.add_argument("--goal", type=_point_arg("--goal"), metavar="X,Y", help="goal, like --start")
+    p.add_argument("--scen", metavar="FILE.scen", help="a MovingAI scenario file (with --row)")
+    p.add_argument("--row", type=_nonneg_int, metavar="K",
+                   help="0-based row of --scen, counted after the version line")
+    p.add_argument("--resolution", type=_positive_float("--resolution"), metavar="M",
+                   help="metres per pixel of a .png/.pgm map")
+
+
+def _load(args) -> Scenario:
+    return load_scenario(args.scenario, start=args.start, goal=args.goal, scen=args.scen,
+                         row=args.row, resolution=args.resolution)
+
+
+def _add_run_args(p: argparse.ArgumentParser) -> None:
+    _add_scenario_args(p)
+    p.add_argument("--sensor-range", type=_positive_float("--sensor-range"), metavar="D",
+                   help="range d of every ray in metres (default: the scenario's)")
+    p.add_argument("--step", type=_positive_float("--step"), metavar="DELTA",
+                   help="robot length delta in metres; NSPMR's lattice pitch is delta/2 "
+                        "(default: the scenario's)")
+    p.add_argument("--max-steps", type=_positive_int, metavar="N",
+                   help="safety bound on steps (default: 16 per lattice point of the "
+                        "world's extent, plus 10,000)")
+    p.add_argument("--option", "-o", type=_option, action="append", default=[],
+                   metavar="KEY=VALUE",
+                   help="a planner option, e.g. -o standoff=0.25 or -o rule_ii=false "
+                        "(repeatable; see 'nspmr list')")
+    p.add_argument("--noise", metavar="K=V[,K=V...]",
+                   help="sensor and odometry noise, e.g. range_sigma=0.05,dropout=0.01,"
+                   "heading_sigma=1,scale_sigma=0.01,seed=3 (default: the scenario's)")
+    p.add_argument("--goal-tolerance", type=_positive_float("--goal-tolerance"), metavar="M",
+                   help="how near the goal counts as reached (default 1e-6 m; 0.25 m with "
+                   "odometry noise)")
+    p.add_argument("--animate", metavar="FILE.gif",
+                   help="write an animation (.gif, or .mp4 where ffmpeg is installed)")
+    p.add_argument("--frames", type=_positive_int, default=200, metavar="N",
+                   help="at most N animation frames (default 200); long runs are thinned")
+    p.add_argument("--json", action="store_true", help="print JSON on stdout instead of text")
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = _Parser(prog="nspmr", description=(
+        "Local planners for a mobile robot in an unknown 2D world: NSPMR (Nguyen & Le) and "
+        "the Bug family. The robot knows only its position, the goal and its range sensors."))
+    parser.add_argument("--version", action="version", version=f"nspmr {__version__}")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
+
+    p = sub.add_parser("run", help="run one planner on one scenario",
+                       description="Run one planner on one scenario and report how it stopped: "
+                       "reached, unreachable, step_limit or collision.")
+    _add_run_args(p)
+    p.add_argument("--planner", "-p", default="nspmr",
+                   help=f"planner name: {', '.join(PLANNERS)} (default: nspmr)")
+    p.add_argument("--plot", metavar="FILE.png", help="save a plot of the run")
+
+    p = sub.add_parser("compare", help="run several planners on one scenario (Fig. 11, Table 5)",
+                       description="Run several planners on one scenario, print a table of "
+                       "path lengths beside the true shortest path, and optionally overlay "
+                       "the trajectories like the paper's Fig. 11.")
+    _add_run_args(p)
+    p.add_argument("--planners", "-p", default=",".join(PLANNERS),
+                   help="comma-separated planners, each NAME or NAME:KEY=VALUE:KEY=VALUE, e.g. "
+                   f"nspmr,nspmr:forget_after=5:caution=0.3 (default: {','.join(PLANNERS)})")
+    p.add_argument("--plot", metavar="FILE.png", help="save the overlaid trajectories")
+
+    p = sub.add_parser("optimal", help="the true shortest path length of a scenario",
+                       description="Print the reference optimum: the exact shortest start-goal "
+                       "path among the scenario's polygons (visibility graph, zero clearance), "
+                       "or the 8-connected octile optimum on a grid map (A*, no corner cutting).")
+    _add_scenario_args(p)
+    p.add_argument("--json", action="store_true", help="print JSON on stdout")
+
+    p = sub.add_parser("scenario", help="show a scenario, or export it as a YAML file to edit",
+                       description="Print a scenario (built-in or file) in the scenario file "
+                       "format, or write it with --export, so that a user can start from a "
+                       "built-in world and edit it.")
+    _add_scenario_args(p)
+    p.add_argument("--export", metavar="FILE.yaml", help="write the scenario to this file")
+
+    p = sub.add_parser("reproduce", help="re-run the paper's comparison (Tables 4-6, Figs. 11-12)",
+                       description="Run every planner on paper-1 and on the office world, and "
+                       "NSPMR's sensor-range study, in worker processes; write report.md (our "
+                       "numbers beside the paper's and the true optimum), fig11.png, fig12.png "
+                       "and results.json.")
+    p.add_argument("--out", default="reproduce", metavar="DIR",
+                   help="output directory (default: ./reproduce)")
+    p.add_argument("--workers", type=_positive_int, metavar="N",
+                   help="worker processes (default: one per core)")
+
+    p = sub.add_parser("bench", help="a benchmark sweep stored in SQLite (resumable)",
+                       description="Run planners over maps and scenario files, built-in or "
+                       "YAML scenarios and generated suites, at one or more sensor ranges, and "
+                       "store every run in an SQLite database (experiments, planner_configs, "
+                       "runs). Runs are written as they finish; started again, a sweep skips "
+                       "what is stored. Local worker processes by default, or a Dask cluster.")
+    p.add_argument("--map", action="append", default=[], metavar="FILE.map",
+                   help="a MovingAI map (repeatable; each with the --scen at the same position)")
+    p.add_argument("--scen", action="append", default=[], metavar="FILE.scen",
+                   help="the MovingAI scenario file of the --map at the same position")
+    p.add_argument("--scenario", action="append", default=[], metavar="NAME|FILE.yaml",
+                   help="a built-in scenario or a scenario file (repeatable)")
+    p.add_argument("--suite", action="append", default=[], metavar="KIND:COUNT[:SEED]",
+                   help="a generated suite of COUNT seeded worlds, e.g. indoor:20:1; KIND is "
+                   "indoor (rooms, corridors, doors), random (polygons), traps (cups, spirals, "
+                   "mazes) or dynamic (moving boxes) (repeatable); each world is labelled "
+                   "reachable or not by the reference planner")
+    p.add_argument("--planners", "-p", default=",".join(PLANNERS),
+                   help="comma-separated planners, each NAME or NAME:KEY=VALUE:KEY=VALUE for "
+                   f"a configuration, e.g. nspmr,nspmr:forget_after=5 (default: "
+                   f"{','.join(PLANNERS)})")
+    p.add_argument("--noise", action="append", default=[], metavar="K=V[,K=V...]",
+                   help="a noise level to sweep (repeatable), e.g. range_sigma=0.05,dropout=0.01 "
+                   "or heading_sigma=2,scale_sigma=0.02; keys: range_sigma, dropout, "
+                   "heading_sigma, scale_sigma, seed")
+    p.add_argument("--seeds", type=_positive_int, default=1, metavar="N",
+                   help="repeat every noisy run with N noise seeds (default 1)")
+    p.add_argument("--option", "-o", action="append", default=[], metavar="PLANNER.KEY=VALUE",
+                   help="a planner option, e.g. -o bug2.standoff=0.2 (repeatable)")
+    p.add_argument("--sensor-range", metavar="D[,D...]",
+                   help="sensor ranges in metres to sweep (default: each world's own)")
+    p.add_argument("--limit", type=_positive_int, metavar="N",
+                   help="take N rows spread evenly over each .scen file (every k-th row)")
+    p.add_argument("--max-steps", type=_positive_int, metavar="N", help="safety bound per run")
+    p.add_argument("--db", required=True, metavar="FILE.sqlite", help="the results database")
+    p.add_argument("--name", default="bench", help="experiment name (default: bench); the "
+                   "same name resumes the same experiment")
+    p.add_argument("--workers", type=_positive_int, metavar="N",
+                   help="local worker processes, or Dask LocalCluster workers (default: cores)")
+    p.add_argument("--dask", metavar="ADDRESS|local",
+                   help="run on a Dask distributed scheduler at ADDRESS, or 'local' for a "
+                   "LocalCluster on this machine (needs the [dask] extra)")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+
+    p = sub.add_parser("report", help="success rates and normalised lengths from a bench database",
+                       description="Per planner configuration and map, and pooled over all "
+                       "maps: success rate (goals reached, plus correct 'unreachable' verdicts "
+                       "on worlds the reference planner labelled unreachable), median and 90th "
+                       "percentile of path length / optimum over the successful runs, failures "
+                       "by status, and the median planning time per step.")
+    p.add_argument("db", metavar="DB", help="a database written by 'nspmr bench'")
+    p.add_argument("--out", metavar="DIR", help="write report.md, lengths.png and success.png here")
+    p.add_argument("--csv", metavar="FILE", help="write one CSV row per run")
+    p.add_argument("--pivot", action="store_true",
+                   help="one row per map, one column per planner: success rate / median "
+                   "length / optimum (a single run: its length / optimum, or its status)")
+
+    sub.add_parser("list", help="list the planners and the built-in scenarios",
+                   description="List the planners (with their sources and options) and the "
+                   "built-in scenarios.")
+    return parser
