@@ -8,9 +8,10 @@ world.
 """
 
 from nspmr.core.actions import Action, Event
-from nspmr.core.errors import DatabaseError, InputError, NspmrError, OptionError, ScenarioError
+from nspmr.core.errors import (DatabaseError, InputError, NspmrError, OptionError, PlannerError,
+                               ScenarioError)
 from nspmr.core.observation import Observation, Point, SensorConfig
 from nspmr.core.status import Status
 
-__all__ = ["Action", "DatabaseError", "Event", "InputError", "OptionError", "NspmrError", "Observation", "Point", "ScenarioError",
-           "SensorConfig", "Status"]
+__all__ = ["Action", "DatabaseError", "Event", "InputError", "NspmrError", "Observation",
+           "OptionError", "PlannerError", "Point", "ScenarioError", "SensorConfig", "Status"]

@@ -35,3 +35,12 @@ class OptionError(InputError):
 
 class DatabaseError(InputError):
     """A benchmark database that cannot be used (foreign, newer, or a bad ``--db``/``--dask``)."""
+
+
+class PlannerError(NspmrError, RuntimeError):
+    """A planner found its own invariant broken (a bug in the planner, not bad input).
+
+    The simulator records such a run (and any other exception a planner raises) with
+    status ``error`` and the exception's type and message, so one bad run never kills
+    a sweep.
+    """
