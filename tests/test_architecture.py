@@ -21,6 +21,7 @@ RANK = {
     "scenarios": 3,
     "api": 4,
     "viz": 5,
+    "envs": 5,              # the Gymnasium environment (the [gym] extra)
     "evaluation": 6,
     "cli": 7,
     "_moved": 8, "__init__": 8, "__main__": 9,

@@ -14,19 +14,17 @@ import math
 import os
 from typing import Sequence
 
-import matplotlib
+import numpy as np
+from matplotlib import animation
+from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.collections import LineCollection
+from matplotlib.figure import Figure
+from matplotlib.patches import Polygon as PolygonPatch
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-from matplotlib import animation  # noqa: E402
-from matplotlib.collections import LineCollection  # noqa: E402
-from matplotlib.patches import Polygon as PolygonPatch  # noqa: E402
-
-from nspmr.core.errors import ScenarioError  # noqa: E402
-from nspmr.viz.plots import COLORS, draw_scenario  # noqa: E402
-from nspmr.sim.result import Result  # noqa: E402
-from nspmr.scenarios.spec import Scenario  # noqa: E402
+from nspmr.core.errors import ScenarioError
+from nspmr.viz.plots import COLORS, draw_scenario
+from nspmr.sim.result import Result
+from nspmr.scenarios.spec import Scenario
 
 EXTENSIONS = (".gif", ".mp4")
 MAX_BYTES = 10 * 1024 * 1024
@@ -63,11 +61,13 @@ def animate(path: str, scenario: Scenario, results: Sequence[Result], max_frames
     n = len(results)
     cols = min(n, 3)
     rows = math.ceil(n / cols)
-    fig, axes = plt.subplots(rows, cols, figsize=(4.6 * cols, 4.2 * rows), squeeze=False,
-                             dpi=72)
+    # drawn off screen on an Agg canvas (no pyplot): the backend in use is not touched
+    fig = Figure(figsize=(4.6 * cols, 4.2 * rows), dpi=72)
+    FigureCanvasAgg(fig)
+    axes = fig.subplots(rows, cols, squeeze=False)
     panels = []
     for k, (ax, r) in enumerate(zip(axes.ravel(), results)):
-        draw_scenario(ax, scenario)
+        draw_scenario(ax, scenario, results)
         color = COLORS[k % len(COLORS)]
         line, = ax.plot([], [], color=color, linewidth=1.2, zorder=3)
         dot, = ax.plot([], [], "o", color=color, markersize=6, zorder=6)
@@ -117,7 +117,6 @@ def animate(path: str, scenario: Scenario, results: Sequence[Result], max_frames
                 ax.draw_artist(a)
         canvas.blit(fig.bbox)
         images.append(np.asarray(canvas.buffer_rgba())[..., :3].copy())
-    plt.close(fig)
     _write(path, images, fps)
     if os.path.getsize(path) > MAX_BYTES and max_frames > 40:
         return animate(path, scenario, results, max_frames=max_frames // 2, fps=fps,
@@ -138,7 +137,8 @@ def _write(path: str, images: list[np.ndarray], fps: int) -> None:
         return
     h, w = images[0].shape[:2]
     writer = animation.FFMpegWriter(fps=fps)
-    fig = plt.figure(figsize=(w / 72, h / 72), dpi=72)
+    fig = Figure(figsize=(w / 72, h / 72), dpi=72)
+    FigureCanvasAgg(fig)
     ax = fig.add_axes((0, 0, 1, 1))
     ax.set_axis_off()
     shown = ax.imshow(images[0])
@@ -146,4 +146,3 @@ def _write(path: str, images: list[np.ndarray], fps: int) -> None:
         for im in images:
             shown.set_data(im)
             writer.grab_frame()
-    plt.close(fig)

@@ -1,7 +1,15 @@
 """Plots in the style of the paper's Fig. 11: obstacles, trajectories, hit and leave points.
 
-Functions return the matplotlib figure and draw nothing as a side effect;
-:func:`save_runs` writes a PNG with the headless Agg backend.
+The start is marked "O" and the goal "S", the paper's letters; the legend
+says so ("start (O)", "goal (S)").  Hit and leave points are drawn in the
+colour of the run they belong to, with one neutral legend entry per kind.
+A plot is framed on what matters: the scenario's bounds or obstacles, or on
+a grid map the bounding box of its free cells (a ROS map is often a small
+arena in a large unknown image), always with the start, the goal and the
+trajectories, plus a margin.
+
+Functions return a matplotlib figure and show nothing; :func:`save_runs`
+writes the file without pyplot, so no backend is chosen or changed here.
 """
 
 from __future__ import annotations
@@ -9,24 +17,60 @@ from __future__ import annotations
 import os
 from typing import Sequence
 
-import matplotlib
+import numpy as np
+from matplotlib.figure import Figure
+from matplotlib.patches import Polygon as PolygonPatch
+from matplotlib.patches import Rectangle
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-from matplotlib.figure import Figure  # noqa: E402
-from matplotlib.patches import Polygon as PolygonPatch  # noqa: E402
-from matplotlib.patches import Rectangle  # noqa: E402
-
-from nspmr.sim.result import Result  # noqa: E402
-from nspmr.scenarios.spec import Scenario  # noqa: E402
+from nspmr.sim.result import Result
+from nspmr.scenarios.spec import Scenario
 
 COLORS = ["tab:blue", "tab:red", "tab:green", "tab:orange", "tab:purple", "tab:brown",
           "tab:pink", "tab:olive", "tab:cyan", "tab:gray"]
 EVENT_MARKERS = {"hit": ("x", "hit point"), "leave": ("o", "leave point"),
                  "collision": ("*", "collision")}
+#: margin around what a plot is framed on, as a fraction of its larger side
+MARGIN = 0.05
 
 
-def draw_scenario(ax, scenario: Scenario) -> None:
+def frame(scenario: Scenario, results: Sequence[Result] = ()) -> tuple[float, float, float, float]:
+    """(xmin, ymin, xmax, ymax) a plot of ``scenario`` shows, margin included.
+
+    A grid map is framed on its free cells (a ROS map's unknown surroundings
+    and a MovingAI map's solid border are left out); anything else on its
+    bounds, or its obstacles.  The start, the goal and every trajectory are
+    always inside.
+    """
+    if scenario.grid is not None:
+        g = scenario.grid
+        rows, cols = np.nonzero(~g.blocked)
+        if len(rows):
+            x0 = g.origin[0] + (cols.min() - 1) * g.resolution
+            x1 = g.origin[0] + (cols.max() + 2) * g.resolution
+            y0 = g.origin[1] + (rows.min() - 1) * g.resolution
+            y1 = g.origin[1] + (rows.max() + 2) * g.resolution
+        else:
+            (x0, y0), (x1, y1) = g.bounds()
+        (bx0, by0), (bx1, by1) = g.bounds()
+        x0, y0, x1, y1 = max(x0, bx0), max(y0, by0), min(x1, bx1), min(y1, by1)
+    else:
+        x0, y0, x1, y1 = scenario.extent()
+    xs = [x0, x1, scenario.start[0], scenario.goal[0]]
+    ys = [y0, y1, scenario.start[1], scenario.goal[1]]
+    for r in results:
+        if r.trajectory:
+            t = np.asarray(r.trajectory, dtype=float)
+            xs += [float(t[:, 0].min()), float(t[:, 0].max())]
+            ys += [float(t[:, 1].min()), float(t[:, 1].max())]
+    x0, x1, y0, y1 = min(xs), max(xs), min(ys), max(ys)
+    pad = MARGIN * max(x1 - x0, y1 - y0, 1e-9)
+    if scenario.grid is None:
+        pad = max(pad, 0.05)
+    return x0 - pad, y0 - pad, x1 + pad, y1 + pad
+
+
+def draw_scenario(ax, scenario: Scenario, results: Sequence[Result] = ()) -> None:
+    """Obstacles, bounds, moving obstacles (dashed, at t = 0), start and goal, framed."""
     if scenario.grid is not None:
         (x0, y0), (x1, y1) = scenario.grid.bounds()
         ax.imshow(scenario.grid.blocked, origin="lower", extent=(x0, x1, y0, y1),
@@ -41,16 +85,17 @@ def draw_scenario(ax, scenario: Scenario) -> None:
         (x0, y0), (x1, y1) = scenario.bounds
         ax.add_patch(Rectangle((x0, y0), x1 - x0, y1 - y0, fill=False, edgecolor="0.2",
                                linewidth=1.5, zorder=1))
-    ax.plot(*scenario.start, marker="s", color="black", markersize=7, zorder=5, linestyle="")
+    # the paper's letters: O the start (origin), S the goal; the legend says which is which
+    ax.plot(*scenario.start, marker="s", color="black", markersize=7, zorder=5, linestyle="",
+            label="start (O)")
     ax.plot(*scenario.goal, marker="*", color="gold", markeredgecolor="black",
-            markersize=14, zorder=5, linestyle="")
-    ax.annotate("O", scenario.start, textcoords="offset points", xytext=(-12, -12))
-    ax.annotate("S", scenario.goal, textcoords="offset points", xytext=(6, 6))
+            markersize=14, zorder=5, linestyle="", label="goal (S)")
+    ax.annotate("O", scenario.start, textcoords="offset points", xytext=(-12, -12), zorder=5)
+    ax.annotate("S", scenario.goal, textcoords="offset points", xytext=(6, 6), zorder=5)
     ax.set_aspect("equal")
-    x0, y0, x1, y1 = scenario.extent()
-    pad = 0.05 * max(x1 - x0, y1 - y0, 1.0)
-    ax.set_xlim(x0 - pad, x1 + pad)
-    ax.set_ylim(y0 - pad, y1 + pad)
+    x0, y0, x1, y1 = frame(scenario, results)
+    ax.set_xlim(x0, x1)
+    ax.set_ylim(y0, y1)
     ax.set_xlabel("x (m)")
     ax.set_ylabel("y (m)")
     ax.grid(True, linewidth=0.3, alpha=0.5)
@@ -58,12 +103,18 @@ def draw_scenario(ax, scenario: Scenario) -> None:
 
 def plot_runs(scenario: Scenario, results: Sequence[Result], title: str | None = None,
               ax=None) -> Figure:
-    """Overlay the trajectories of several runs on one scenario."""
+    """Overlay the trajectories of several runs on one scenario.
+
+    Without ``ax`` a new :class:`~matplotlib.figure.Figure` is made (not
+    through pyplot, so nothing is shown and no backend is touched; a notebook
+    displays the returned figure).
+    """
     if ax is None:
-        fig, ax = plt.subplots(figsize=(9.5, 7.0))
+        fig = Figure(figsize=(9.5, 7.0))
+        ax = fig.add_subplot()
     else:
         fig = ax.figure
-    draw_scenario(ax, scenario)
+    draw_scenario(ax, scenario, results)
     seen_markers = set()
     for i, r in enumerate(results):
         color = COLORS[i % len(COLORS)]
@@ -77,7 +128,8 @@ def plot_runs(scenario: Scenario, results: Sequence[Result], title: str | None =
             marker, name = EVENT_MARKERS[e.kind]
             if name not in seen_markers:   # one neutral legend entry per kind of event
                 seen_markers.add(name)
-                ax.plot([], [], marker=marker, color="0.2", linestyle="", label=name,
+                ax.plot([], [], marker=marker, color="0.2", linestyle="",
+                        label=f"{name} (in the run's colour)" if len(results) > 1 else name,
                         markerfacecolor="none" if marker == "o" else "0.2")
             ax.plot(*e.position, marker=marker, color=color, markersize=7,
                     markerfacecolor="none" if marker == "o" else color, linestyle="",
@@ -89,6 +141,6 @@ def plot_runs(scenario: Scenario, results: Sequence[Result], title: str | None =
 
 def save_runs(path: str | os.PathLike, scenario: Scenario, results: Sequence[Result],
               title: str | None = None) -> None:
+    """Write the plot of :func:`plot_runs` to ``path`` (format from its extension)."""
     fig = plot_runs(scenario, results, title)
     fig.savefig(path, dpi=110, bbox_inches="tight")
-    plt.close(fig)
