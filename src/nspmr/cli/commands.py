@@ -95,7 +95,18 @@ def _fmt(x: float, digits: int = 2) -> str:
     return f"{x:.{digits}f}" if math.isfinite(x) else "-"
 
 
+def _optimum_kind(scen: Scenario) -> str:
+    """How the reference optimum of ``scen`` is computed, in a few words."""
+    kind = ("A* over 8-connected cells, octile" if scen.grid is not None
+            else "visibility graph, zero clearance")
+    if scen.dynamic_obstacles:
+        kind += ", moving obstacles left out"
+    return kind
+
+
 def _cmd_run(args) -> int:
+    from nspmr.evaluation.optimum import shortest_path
+
     names = _planner_names(args.planner)
     if len(names) != 1:
         raise UsageError("--planner: give one planner name (use 'nspmr compare' for several)")
@@ -105,15 +116,25 @@ def _cmd_run(args) -> int:
     r = _simulate(scen, names[0], args)
     if args.animate:
         _animate(args, scen, [r])
+    opt = shortest_path(scen)
     if args.plot:
         from nspmr.viz.plots import save_runs
         save_runs(args.plot, scen.with_overrides(step=args.step, sensor_range=args.sensor_range),
-                  [r])
+                  [r], optimum=opt.points if opt.reachable else None)
+        print(f"wrote {args.plot}", file=sys.stderr)
     if args.json:
-        print(json.dumps(r.to_dict()))
+        d = r.to_dict()
+        d["optimal_length"] = opt.length if opt.reachable else None
+        print(json.dumps(d))
     else:
         print(f"{r.planner} on {r.scenario}: {r.status}")
         print(f"  path length   {r.path_length:.3f} m")
+        if opt.reachable:
+            ratio = (f", this path {r.path_length / opt.length:.3f} x" if r.reached
+                     and opt.length > 0 else "")
+            print(f"  optimum       {opt.length:.3f} m ({_optimum_kind(scen)}){ratio}")
+        else:
+            print(f"  optimum       none: the goal cannot be reached ({_optimum_kind(scen)})")
         print(f"  travel time   {r.travel_time_s:.3f} s at {r.speed:g} m/s")
         print(f"  steps         {r.steps}")
         print(f"  planning time {r.planning_time_s:.4f} s")
@@ -137,7 +158,8 @@ def _cmd_compare(args) -> int:
     if args.plot:
         from nspmr.viz.plots import save_runs
         save_runs(args.plot, scen.with_overrides(step=args.step, sensor_range=args.sensor_range),
-                  results)
+                  results, optimum=opt.points if opt.reachable else None)
+        print(f"wrote {args.plot}", file=sys.stderr)
     if args.json:
         out = []
         for r in results:
@@ -146,7 +168,7 @@ def _cmd_compare(args) -> int:
             out.append(d)
         print(json.dumps(out))
         return 0
-    print(f"{scen.name}: shortest path {_fmt(opt.length)} m (visibility graph, zero clearance)")
+    print(f"{scen.name}: shortest path {_fmt(opt.length)} m ({_optimum_kind(scen)})")
     width = max(10, *(len(r.planner) for r in results))
     header = (f"{'planner':<{width}} {'status':<12} {'length (m)':>11} {'/ optimum':>10} "
               f"{'time (s)':>9} {'steps':>8} {'planning (s)':>13}")
@@ -167,10 +189,12 @@ def _cmd_optimal(args) -> int:
     if args.json:
         print(json.dumps({"scenario": scen.name, **sp.to_dict()}))
     elif sp.reachable:
-        print(f"{scen.name}: {sp.length:.4f} m via "
-              + " -> ".join(f"({x:g}, {y:g})" for x, y in sp.points))
+        print(f"{scen.name}: {sp.length:.4f} m ({_optimum_kind(scen)}), "
+              f"{len(sp.points)} waypoints:")
+        for x, y in sp.points:
+            print(f"  {x:g} {y:g}")
     else:
-        print(f"{scen.name}: the goal cannot be reached")
+        print(f"{scen.name}: the goal cannot be reached ({_optimum_kind(scen)})")
     return 0
 
 

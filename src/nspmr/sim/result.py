@@ -12,8 +12,14 @@ from nspmr.core.actions import Event
 from nspmr.core.status import Status
 
 
-@dataclass
+@dataclass(repr=False)
 class Result:
+    """One run: how it ended, its measures, its trajectory and how it was obtained.
+
+    ``repr`` is one short line (the trajectory is summarised by its length);
+    in a notebook :meth:`_repr_html_` shows a small table.
+    """
+
     scenario: str
     planner: str
     status: Status
@@ -39,6 +45,30 @@ class Result:
     @property
     def reached(self) -> bool:
         return self.status is Status.REACHED
+
+    def __repr__(self) -> str:
+        return (f"Result(planner={self.planner!r}, scenario={self.scenario!r}, "
+                f"status={self.status.value}, path_length={self.path_length:.3f} m, "
+                f"steps={self.steps}, travel_time={self.travel_time_s:.3f} s, "
+                f"{len(self.trajectory)} trajectory points, {len(self.events)} events)")
+
+    def _repr_html_(self) -> str:
+        import html
+
+        rows = [("planner", self.planner), ("scenario", self.scenario),
+                ("status", self.status.value), ("path length", f"{self.path_length:.3f} m"),
+                ("travel time", f"{self.travel_time_s:.3f} s at {self.speed:g} m/s"),
+                ("steps", f"{self.steps:,}"), ("planning time", f"{self.planning_time_s:.4f} s"),
+                ("sensor", f"{self.sensor.rays} rays, range {self.sensor.range:g} m"),
+                ("trajectory", f"{len(self.trajectory):,} points, {len(self.events)} events")]
+        if self.noise is not None:
+            rows.append(("noise", self.noise.label()))
+        if self.message:
+            rows.append(("note", self.message))
+        body = "".join(f"<tr><th style='text-align:left'>{html.escape(k)}</th>"
+                       f"<td style='text-align:left'>{html.escape(str(v))}</td></tr>"
+                       for k, v in rows)
+        return f"<table><caption>nspmr Result</caption>{body}</table>"
 
     def to_dict(self, trajectory: bool = True) -> dict:
         d = {

@@ -14,6 +14,7 @@ writes the file without pyplot, so no backend is chosen or changed here.
 
 from __future__ import annotations
 
+import math
 import os
 from typing import Sequence
 
@@ -22,6 +23,7 @@ from matplotlib.figure import Figure
 from matplotlib.patches import Polygon as PolygonPatch
 from matplotlib.patches import Rectangle
 
+from nspmr.core.observation import Point
 from nspmr.sim.result import Result
 from nspmr.scenarios.spec import Scenario
 
@@ -102,12 +104,13 @@ def draw_scenario(ax, scenario: Scenario, results: Sequence[Result] = ()) -> Non
 
 
 def plot_runs(scenario: Scenario, results: Sequence[Result], title: str | None = None,
-              ax=None) -> Figure:
+              ax=None, optimum: Sequence[Point] | None = None) -> Figure:
     """Overlay the trajectories of several runs on one scenario.
 
-    Without ``ax`` a new :class:`~matplotlib.figure.Figure` is made (not
-    through pyplot, so nothing is shown and no backend is touched; a notebook
-    displays the returned figure).
+    ``optimum``, the waypoints of the reference shortest path, is drawn
+    dashed when given.  Without ``ax`` a new :class:`~matplotlib.figure.Figure`
+    is made (not through pyplot, so nothing is shown and no backend is
+    touched; a notebook displays the returned figure).
     """
     if ax is None:
         fig = Figure(figsize=(9.5, 7.0))
@@ -115,7 +118,12 @@ def plot_runs(scenario: Scenario, results: Sequence[Result], title: str | None =
     else:
         fig = ax.figure
     draw_scenario(ax, scenario, results)
-    seen_markers = set()
+    if optimum:
+        xs, ys = zip(*optimum)
+        length = sum(math.dist(a, b) for a, b in zip(optimum, optimum[1:]))
+        ax.plot(xs, ys, color="black", linestyle=(0, (4, 3)), linewidth=0.9, zorder=2,
+                label=f"shortest path: {length:.2f} m")
+    kinds = []
     for i, r in enumerate(results):
         color = COLORS[i % len(COLORS)]
         xs = [p[0] for p in r.trajectory]
@@ -125,22 +133,24 @@ def plot_runs(scenario: Scenario, results: Sequence[Result], title: str | None =
         for e in r.events:
             if e.kind not in EVENT_MARKERS:
                 continue
-            marker, name = EVENT_MARKERS[e.kind]
-            if name not in seen_markers:   # one neutral legend entry per kind of event
-                seen_markers.add(name)
-                ax.plot([], [], marker=marker, color="0.2", linestyle="",
-                        label=f"{name} (in the run's colour)" if len(results) > 1 else name,
-                        markerfacecolor="none" if marker == "o" else "0.2")
+            marker, _ = EVENT_MARKERS[e.kind]
+            if e.kind not in kinds:
+                kinds.append(e.kind)
             ax.plot(*e.position, marker=marker, color=color, markersize=7,
                     markerfacecolor="none" if marker == "o" else color, linestyle="",
                     zorder=4)
+    for kind in kinds:          # one neutral legend entry per kind of event, after the runs
+        marker, name = EVENT_MARKERS[kind]
+        ax.plot([], [], marker=marker, color="0.2", linestyle="",
+                label=f"{name} (in the run's colour)" if len(results) > 1 else name,
+                markerfacecolor="none" if marker == "o" else "0.2")
     ax.set_title(title or scenario.name)
     ax.legend(loc="upper left", bbox_to_anchor=(1.02, 1.0), fontsize=8, frameon=False)
     return fig
 
 
 def save_runs(path: str | os.PathLike, scenario: Scenario, results: Sequence[Result],
-              title: str | None = None) -> None:
+              title: str | None = None, optimum: Sequence[Point] | None = None) -> None:
     """Write the plot of :func:`plot_runs` to ``path`` (format from its extension)."""
-    fig = plot_runs(scenario, results, title)
+    fig = plot_runs(scenario, results, title, optimum=optimum)
     fig.savefig(path, dpi=110, bbox_inches="tight")
