@@ -256,10 +256,19 @@ def plots(groups: list[Group], out_dir: str) -> list[str]:
                 ax.set_ylabel("path length ÷ optimum (successful runs)")
                 ax.axhline(1.0, color="0.5", linewidth=0.8, linestyle="--")
                 ax.set_yscale("log")
+                # plain numbers (1.05, 2, 10), not 1.05 x 10^0, on the log axis
+                from matplotlib.ticker import FormatStrFormatter, LogFormatter
+                ax.yaxis.set_major_formatter(FormatStrFormatter("%g"))
+                ax.yaxis.set_minor_formatter(LogFormatter(labelOnlyBase=False,
+                                                          minor_thresholds=(2, 0.5)))
+                labels = [f"{lb}\n{len(g.ratios)} run" + ("" if len(g.ratios) == 1 else "s")
+                          for lb, g in zip(labels, gs)]
             else:
-                ax.bar(range(1, len(gs) + 1), [100 * g.success for g in gs], color="tab:blue")
+                bars = ax.bar(range(1, len(gs) + 1), [100 * g.success for g in gs],
+                              color="tab:blue")
+                ax.bar_label(bars, [f"{100 * g.success:.0f} % of {g.runs}" for g in gs], fontsize=7)
                 ax.set_ylabel("success rate (%)")
-                ax.set_ylim(0, 105)
+                ax.set_ylim(0, 110)
             ax.set_xticks(range(1, len(gs) + 1))
             ax.set_xticklabels(labels, rotation=30, ha="right", fontsize=8)
             ax.set_title(mp, fontsize=9)

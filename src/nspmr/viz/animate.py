@@ -62,7 +62,7 @@ def animate(path: str, scenario: Scenario, results: Sequence[Result], max_frames
     cols = min(n, 3)
     rows = math.ceil(n / cols)
     # drawn off screen on an Agg canvas (no pyplot): the backend in use is not touched
-    fig = Figure(figsize=(4.6 * cols, 4.2 * rows), dpi=72)
+    fig = Figure(figsize=(4.6 * cols, 4.0 * rows + 0.4), dpi=72)
     FigureCanvasAgg(fig)
     axes = fig.subplots(rows, cols, squeeze=False)
     panels = []
@@ -84,7 +84,16 @@ def animate(path: str, scenario: Scenario, results: Sequence[Result], max_frames
         panels.append((r, line, dot, angles, rays, movers, title))
     for ax in axes.ravel()[n:]:
         ax.set_visible(False)
-    fig.tight_layout()
+    # one legend for all panels, below them: what the markers and outlines mean
+    handles, labels = axes[0, 0].get_legend_handles_labels()
+    if scenario.dynamic_obstacles:
+        handles.append(PolygonPatch([(0, 0), (1, 0), (1, 1)], facecolor="tab:purple", alpha=0.6))
+        labels.append("moving obstacle now")
+    handles.append(LineCollection([], colors="0.3", linewidths=0.6))
+    labels.append("sensor rays")
+    fig.legend(handles, labels, loc="lower center", ncol=len(labels), fontsize=8,
+               frameon=False)
+    fig.tight_layout(rect=(0, 0.4 / (4.0 * rows + 0.4), 1, 1))
     # everything that does not move is drawn once; each frame redraws the rest
     # over a copy of that background (blitting)
     canvas = fig.canvas
@@ -129,7 +138,8 @@ def _write(path: str, images: list[np.ndarray], fps: int) -> None:
         from PIL import Image
 
         # one palette, made from the last frame (it holds every colour), for all frames
-        palette = Image.fromarray(images[-1]).quantize(colors=64)
+        # (128 colours: with fewer, the gold of the goal turns brown)
+        palette = Image.fromarray(images[-1]).quantize(colors=128)
         frames = [Image.fromarray(im).quantize(palette=palette, dither=Image.Dither.NONE)
                   for im in images]
         frames[0].save(path, save_all=True, append_images=frames[1:], loop=0,

@@ -80,9 +80,10 @@ def draw_scenario(ax, scenario: Scenario, results: Sequence[Result] = ()) -> Non
     for i, poly in enumerate(scenario.obstacles):
         ax.add_patch(PolygonPatch(poly, closed=True, facecolor="0.75", edgecolor="0.3",
                                   linewidth=0.8, zorder=1))
-    for m in scenario.dynamic_obstacles:
+    for i, m in enumerate(scenario.dynamic_obstacles):
         ax.add_patch(PolygonPatch(m.polygon, closed=True, facecolor="none", edgecolor="tab:purple",
-                                  linestyle="--", linewidth=1.0, zorder=1))
+                                  linestyle="--", linewidth=1.0, zorder=1,
+                                  label="moving obstacle at t = 0" if i == 0 else None))
     if scenario.bounds is not None:
         (x0, y0), (x1, y1) = scenario.bounds
         ax.add_patch(Rectangle((x0, y0), x1 - x0, y1 - y0, fill=False, edgecolor="0.2",
@@ -92,10 +93,14 @@ def draw_scenario(ax, scenario: Scenario, results: Sequence[Result] = ()) -> Non
             label="start (O)")
     ax.plot(*scenario.goal, marker="*", color="gold", markeredgecolor="black",
             markersize=14, zorder=5, linestyle="", label="goal (S)")
-    ax.annotate("O", scenario.start, textcoords="offset points", xytext=(-12, -12), zorder=5)
-    ax.annotate("S", scenario.goal, textcoords="offset points", xytext=(6, 6), zorder=5)
-    ax.set_aspect("equal")
     x0, y0, x1, y1 = frame(scenario, results)
+    for letter, (x, y) in (("O", scenario.start), ("S", scenario.goal)):
+        # beside the marker, on the side towards the middle of the plot, so never cut
+        off = (7 if x <= (x0 + x1) / 2 else -15, 7 if y <= (y0 + y1) / 2 else -16)
+        ax.annotate(letter, (x, y), textcoords="offset points", xytext=off, zorder=5,
+                    fontweight="bold", fontsize=11,
+                    annotation_clip=False)
+    ax.set_aspect("equal")
     ax.set_xlim(x0, x1)
     ax.set_ylim(y0, y1)
     ax.set_xlabel("x (m)")
@@ -145,8 +150,22 @@ def plot_runs(scenario: Scenario, results: Sequence[Result], title: str | None =
                 label=f"{name} (in the run's colour)" if len(results) > 1 else name,
                 markerfacecolor="none" if marker == "o" else "0.2")
     ax.set_title(title or scenario.name)
-    ax.legend(loc="upper left", bbox_to_anchor=(1.02, 1.0), fontsize=8, frameon=False)
+    handles, labels = ax.get_legend_handles_labels()
+    order = sorted(range(len(labels)), key=lambda i: _legend_rank(labels[i]))
+    ax.legend([handles[i] for i in order], [labels[i] for i in order], loc="upper left",
+              bbox_to_anchor=(1.02, 1.0), fontsize=8, frameon=False)
     return fig
+
+
+def _legend_rank(label: str) -> int:
+    """Start and goal first, then the optimum and the runs, then the rest of the world, events."""
+    if label.startswith(("start (O)", "goal (S)")):
+        return 0
+    if label.startswith("moving obstacle"):
+        return 2
+    if any(label.startswith(name) for _, name in EVENT_MARKERS.values()):
+        return 3
+    return 1
 
 
 def save_runs(path: str | os.PathLike, scenario: Scenario, results: Sequence[Result],
