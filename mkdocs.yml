@@ -1,0 +1,96 @@
+site_name: nspmr
+site_description: NSPMR and the Bug family, local planners for mobile robots in unknown 2D worlds
+repo_name: nspmr
+docs_dir: docs
+strict: true
+exclude_docs: |
+  _hooks/
+
+theme:
+  name: material
+  features:
+    - navigation.sections
+    - navigation.top
+    - content.code.copy
+  palette:
+    - scheme: default
+      primary: indigo
+
+hooks:
+  - docs/_hooks/nspmr_docs.py
+
+plugins:
+  - search
+  - mkdocstrings:
+      default_handler: python
+      handlers:
+        python:
+          paths: [src]
+          options:
+            docstring_style: sphinx
+            show_source: false
+            show_signature_annotations: true
+            separate_signature: true
+            merge_init_into_class: true
+            heading_level: 3
+            members_order: source
+
+markdown_extensions:
+  - admonition
+  - tables
+  - toc:
+      permalink: true
+  - pymdownx.highlight
+  - pymdownx.superfences
+
+validation:
+  links:
+    absolute_links: info
+    unrecognized_links: warn
+    anchors: warn
+
+nav:
+  - Home: index.md
+  - Getting started: getting-started.md
+  - Planners:
+      - planners/index.md
+  - Results:
+      - The paper re-run: paper.md
+      - Traps: traps.md
+      - Maps nobody tuned for: maps.md
+      - NSPMR with memory (nspmr-m): nspmr-m.md
+      - Moving obstacles: dynamic.md
+      - Noise and drift: noise-and-drift.md
+      - Benchmarks: benchmarks.md
+      - Result tables:
+          - results/reproduce.md
+          - results/paper.md
+          - results/paper-pivot.md
+          - results/traps.md
+          - results/traps-pivot.md
+          - results/movingai.md
+          - results/movingai-pivot.md
+          - results/indoor.md
+          - results/indoor-pivot.md
+          - results/dynamic.md
+          - results/dynamic-pivot.md
+          - results/same-sensor.md
+          - results/same-sensor-pivot.md
+          - The noise study: noise.md
+          - nspmr-m at release 0.1: results/nspmr-m-0.1.md
+          - Performance at release 0.1: results/performance-0.1.md
+  - Using it:
+      - Scenario and map formats: formats.md
+      - Command line: cli.md
+      - Python API: api.md
+      - Gymnasium environment: gym.md
+      - Examples: examples.md
+      - Statuses: statuses.md
+      - Bad input: bad-input.md
+      - Plugins: plugins.md
+      - Viewer and HTML report: viewer.md
+  - Inside:
+      - Architecture: architecture.md
+      - Search core: search.md
+      - Performance: performance.md
+      - Tests: tests.md
