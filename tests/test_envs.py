@@ -180,3 +180,17 @@ def test_bad_arguments():
     env.reset(seed=0)
     with pytest.raises(ValueError, match="0..7"):
         env.step(9)
+
+
+def test_human_render_draws_into_a_matplotlib_figure():
+    import matplotlib
+    import matplotlib.pyplot as plt
+
+    matplotlib.use("Agg")                       # headless here; a desktop shows the window
+    env = gym.make("nspmr/Navigate-v0", scenario="paper-1", render_mode="human")
+    env.reset(seed=0)
+    env.step(1)
+    fig, image = env.unwrapped._window
+    assert plt.fignum_exists(fig.number) and image.get_array().shape[2] == 3
+    env.close()
+    assert not plt.fignum_exists(fig.number)

@@ -243,10 +243,12 @@ def figures(outcomes: list[Outcome], out_dir: str) -> None:
     by = {(o.job.scenario, o.job.label): o for o in outcomes}
     paper1 = load_scenario("paper-1")
     fig = plot_runs(paper1, [o.result for o in outcomes if o.job.scenario == "paper-1"],
-                    title="Scenario 1 (the paper's Fig. 11), every planner")
+                    title="Scenario 1 (the paper's Fig. 11), every planner",
+                    optimum=shortest_path(paper1).points)
     fig.savefig(os.path.join(out_dir, "fig11.png"), dpi=110, bbox_inches="tight")
     plt.close(fig)
     office = load_scenario("office")
+    office_best = shortest_path(office).points
     ranges = [d for d in FIG12_RANGES if ("office", f"nspmr d={d:g}") in by] or sorted(
         o.job.sensor_range for o in outcomes if o.job.sensor_range)[:3]
     panels = [(f"NSPMR, d = {d:g} m", by.get(("office", f"nspmr d={d:g}"))) for d in ranges]
@@ -255,7 +257,7 @@ def figures(outcomes: list[Outcome], out_dir: str) -> None:
     fig, axes = plt.subplots(2, 2, figsize=(16, 11))
     for ax, (title, o) in zip(axes.ravel(), panels):
         plot_runs(office, [o.result], title=f"{title}: {o.result.path_length:,.1f} m "
-                  f"({o.result.status.value})", ax=ax)
+                  f"({o.result.status.value})", ax=ax, optimum=office_best)
     for ax in axes.ravel()[len(panels):]:
         ax.set_visible(False)
     fig.suptitle("Office world (our reconstruction), the paper's Fig. 12")
