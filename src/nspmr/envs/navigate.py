@@ -285,10 +285,12 @@ class NavigateEnv(gym.Env):
         from matplotlib.backends.backend_agg import FigureCanvasAgg
         from matplotlib.figure import Figure
 
-        from nspmr.viz.plots import draw_scenario
+        from nspmr.viz.plots import draw_scenario, frame
 
         if self._fig is None:
-            fig = Figure(figsize=(5.0, 5.0), dpi=80)
+            x0, y0, x1, y1 = frame(self.scenario)
+            aspect = min(1.6, max(0.5, (y1 - y0) / max(x1 - x0, 1e-9)))
+            fig = Figure(figsize=(5.5, 5.5 * aspect + 0.6), dpi=80)
             FigureCanvasAgg(fig)
             ax = fig.add_subplot()
             draw_scenario(ax, self.scenario)
