@@ -76,11 +76,13 @@ def on_config(config):
 
 def _planner_page(name, cls) -> str:
     module = cls.__module__
+    # a planner that is a subpackage (nspmr.planners.X.planner): its package holds the design
+    package = ".".join(module.split(".")[:3])
     return (f"# `{name}`\n\n{cls.reference}\n\n"
             f"Run it: `nspmr run paper-1 -p {name}`; its options: `nspmr list`, set with "
             f"`-o KEY=VALUE` or as keywords of `nspmr.simulate`.\n\n"
             f"## The module: source and decisions\n\n"
-            f"::: {module}\n    options:\n      members: false\n      show_root_heading: false\n"
+            f"::: {package}\n    options:\n      members: false\n      show_root_heading: false\n"
             f"      show_root_toc_entry: false\n\n"
             f"## The class and its options\n\n"
             f"::: {module}.{cls.__name__}\n    options:\n      show_root_heading: true\n"
