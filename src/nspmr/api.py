@@ -150,7 +150,8 @@ def default_max_steps(scenario: Scenario) -> int:
 def simulate(scenario: Scenario | str | os.PathLike, planner: str | Planner = "nspmr",
              sensor_range: float | None = None, step: float | None = None,
              max_steps: int | None = None, noise: Noise | None = None,
-             goal_tolerance: float | None = None, **options) -> Result:
+             goal_tolerance: float | None = None, radius: float | None = None,
+             **options) -> Result:
     """Run one planner on one scenario and return its :class:`Result`.
 
     ``scenario`` is a :class:`Scenario`, a built-in name or a YAML path.
@@ -158,10 +159,12 @@ def simulate(scenario: Scenario | str | os.PathLike, planner: str | Planner = "n
     :class:`Planner` instance.  ``sensor_range``, ``step`` and ``noise``
     override the scenario's; further keyword arguments are the planner's own
     options.  ``goal_tolerance`` defaults to 1e-6 m, or 0.25 m with odometry
-    noise.
+    noise.  ``radius`` gives the robot a round body of that radius (metres;
+    default: the scenario's, 0 for a point): the run then happens in the
+    configuration space, among obstacles grown by the radius.
     """
     scen = scenario if isinstance(scenario, Scenario) else load_scenario(scenario)
-    scen = scen.with_overrides(step=step, sensor_range=sensor_range)
+    scen = scen.with_overrides(step=step, sensor_range=sensor_range, radius=radius)
     if isinstance(planner, str):
         rays = options.pop("rays", scen.sensor_rays)
         planner = make_planner(planner, step=scen.robot.step, sensor_range=scen.sensor_range,

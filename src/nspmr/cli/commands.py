@@ -91,6 +91,13 @@ def _simulate(scen: Scenario, planner: str, args, inline: dict | None = None) ->
     return r
 
 
+def _body(scen: Scenario, args) -> Scenario:
+    """The scenario with ``--radius`` applied (a start or goal too near an obstacle is refused)."""
+    if getattr(args, "radius", None) is None:
+        return scen
+    return scen.with_overrides(radius=args.radius)
+
+
 def _fmt(x: float, digits: int = 2) -> str:
     return f"{x:.{digits}f}" if math.isfinite(x) else "-"
 
@@ -99,6 +106,11 @@ def _optimum_kind(scen: Scenario) -> str:
     """How the reference optimum of ``scen`` is computed, in a few words."""
     kind = ("A* over 8-connected cells, octile" if scen.grid is not None
             else "visibility graph, zero clearance")
+    if scen.robot.radius > 0:
+        kind = (f"A* over the cells inflated by the robot radius {scen.robot.radius:g} m"
+                if scen.grid is not None else
+                f"visibility graph among obstacles grown by the robot radius "
+                f"{scen.robot.radius:g} m")
     if scen.dynamic_obstacles:
         kind += ", moving obstacles left out"
     return kind
@@ -112,7 +124,7 @@ def _cmd_run(args) -> int:
         raise UsageError("--planner: give one planner name (use 'nspmr compare' for several)")
     _check_plot_path(args.plot)
     _check_animation_path(args.animate)
-    scen = _load(args)
+    scen = _body(_load(args), args)
     r = _simulate(scen, names[0], args)
     if args.animate:
         _animate(args, scen, [r])
@@ -139,6 +151,8 @@ def _cmd_run(args) -> int:
         print(f"  steps         {r.steps}")
         print(f"  planning time {r.planning_time_s:.4f} s")
         print(f"  sensor        {r.sensor.rays} rays, range {r.sensor.range:g} m")
+        if scen.robot.radius > 0:
+            print(f"  robot radius  {scen.robot.radius:g} m (obstacles grown by it)")
         if r.message:
             print(f"  note          {r.message}")
     return 0
@@ -150,7 +164,7 @@ def _cmd_compare(args) -> int:
     specs = _planner_specs(args.planners)
     _check_plot_path(args.plot)
     _check_animation_path(args.animate)
-    scen = _load(args)
+    scen = _body(_load(args), args)
     results = [_simulate(scen, n, args, inline) for n, inline in specs]
     if args.animate:
         _animate(args, scen, results)
@@ -315,6 +329,13 @@ def _cmd_bench(args) -> int:
         for spec in args.noise:
             n = parse_noise(spec, spec, "--noise")
             noises.append({k: v for k, v in n.to_dict().items() if v} or None)
+    radii: list[float | None] = [None]
+    if args.radius:
+        from nspmr.cli.parser import _nonneg_float
+        try:
+            radii = [_nonneg_float("--radius")(v) for v in args.radius.split(",")]
+        except argparse.ArgumentTypeError as e:
+            raise UsageError(f"--radius: {e}") from None
     ranges: list[float | None] = [None]
     if args.sensor_range:
         try:
@@ -333,7 +354,13 @@ def _cmd_bench(args) -> int:
         worlds += b.suite_tasks(su)
     if not worlds:
         raise UsageError("nothing to run: give --map/--scen, --scenario or --suite")
-    tasks = b.make_tasks(worlds, configs, ranges, args.max_steps, noises, args.seeds)
+    tasks = b.make_tasks(worlds, configs, ranges, args.max_steps, noises, args.seeds,
+                         radii=radii, trajectories=not args.no_trajectories)
+    if radii != [None]:                      # refuse a body that does not fit, before any run
+        for w in {(t.kind, t.source, t.scen, t.row, t.seed) for t in tasks}:
+            for rad in radii:
+                b.scenario_of(dict(zip(("kind", "source", "scen", "row", "seed"), w),
+                                   radius=rad))
     from nspmr.planners import make_planner
     for name, opts in configs:               # fail fast on a bad option value
         try:
@@ -359,6 +386,10 @@ def _cmd_report(args) -> int:
     if args.csv:
         n = rp.write_csv(args.db, args.csv)
         print(f"wrote {n} rows to {args.csv}")
+    if args.html:
+        from nspmr.evaluation.html import write_html
+        path = write_html(args.db, args.html, groups)
+        print(f"wrote {path}")
     if args.out:
         try:
             os.makedirs(args.out, exist_ok=True)
@@ -371,6 +402,39 @@ def _cmd_report(args) -> int:
     return 0
 
 
+def _cmd_show(args) -> int:
+    from nspmr.evaluation.trajectories import load_run
+
+    _check_plot_path(args.plot)
+    _check_animation_path(args.animate)
+    r, scen = load_run(args.db, args.run_id)
+    if args.animate:
+        from nspmr.viz.animate import animate
+        frames = animate(args.animate, scen, [r], max_frames=max(2, args.frames))
+        print(f"wrote {args.animate} ({frames} frames)", file=sys.stderr)
+    if args.plot:
+        from nspmr.evaluation.optimum import shortest_path
+        from nspmr.viz.plots import save_runs
+        opt = shortest_path(scen)       # drawn as 'nspmr run --plot' draws it
+        save_runs(args.plot, scen, [r], optimum=opt.points if opt.reachable else None)
+        print(f"wrote {args.plot}", file=sys.stderr)
+    if args.json:
+        d = r.to_dict()
+        d["run_id"] = args.run_id
+        print(json.dumps(d))
+    else:
+        print(f"run {args.run_id}: {r.planner} on {r.scenario}: {r.status}")
+        print(f"  path length   {r.path_length:.3f} m")
+        print(f"  steps         {r.steps} ({len(r.trajectory)} points stored)")
+        print(f"  sensor        {r.sensor.rays} rays, range {r.sensor.range:g} m")
+        if scen.robot.radius > 0:
+            print(f"  robot radius  {scen.robot.radius:g} m (obstacles grown by it)")
+        if r.message:
+            print(f"  note          {r.message}")
+    return 0
+
+
 COMMANDS = {"run": _cmd_run, "bench": _cmd_bench, "report": _cmd_report, "compare": _cmd_compare, "optimal": _cmd_optimal,
-            "scenario": _cmd_scenario, "reproduce": _cmd_reproduce, "list": _cmd_list}
+            "scenario": _cmd_scenario, "reproduce": _cmd_reproduce, "list": _cmd_list,
+            "show": _cmd_show}
 

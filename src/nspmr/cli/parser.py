@@ -33,6 +33,20 @@ def _positive_float(flag: str):
     return parse
 
 
+def _nonneg_float(flag: str):
+    def parse(text: str) -> float:
+        try:
+            v = float(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
+        if not math.isfinite(v) or v < 0:
+            raise argparse.ArgumentTypeError(f"must be zero or a positive finite number, "
+                                             f"got {text!r}")
+        return v
+    parse.__name__ = flag
+    return parse
+
+
 def _int_at_least(low: int):
     """An argparse type: a whole number no smaller than ``low``."""
     def parse(text: str) -> int:
@@ -115,6 +129,10 @@ def _add_run_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("--noise", metavar="K=V[,K=V...]",
                    help="sensor and odometry noise, e.g. range_sigma=0.05,dropout=0.01,"
                    "heading_sigma=1,scale_sigma=0.01,seed=3 (default: the scenario's)")
+    p.add_argument("--radius", type=_nonneg_float("--radius"), metavar="R",
+                   help="the robot's radius in metres (nav2's robot_radius; e.g. 0.105 for a "
+                   "TurtleBot3 Burger): obstacles grow by R, so every planner keeps its body "
+                   "clear (default: the scenario's robot.radius, 0 for a point)")
     p.add_argument("--goal-tolerance", type=_positive_float("--goal-tolerance"), metavar="M",
                    help="how near the goal counts as reached (default 1e-6 m; 0.25 m with "
                    "odometry noise)")
@@ -205,6 +223,12 @@ def build_parser() -> argparse.ArgumentParser:
                    help="a planner option, e.g. -o bug2.standoff=0.2 (repeatable)")
     p.add_argument("--sensor-range", metavar="D[,D...]",
                    help="sensor ranges in metres to sweep (default: each world's own)")
+    p.add_argument("--radius", metavar="R[,R...]",
+                   help="robot radii in metres to sweep (a round body: obstacles grow by R; "
+                   "default: each world's own)")
+    p.add_argument("--no-trajectories", action="store_true",
+                   help="do not store each run's trajectory and events (stored by default, "
+                   "for 'nspmr show' and 'report --html')")
     p.add_argument("--limit", type=_positive_int, metavar="N",
                    help="take N rows spread evenly over each .scen file (every k-th row)")
     p.add_argument("--max-steps", type=_positive_int, metavar="N", help="safety bound per run")
@@ -227,9 +251,26 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("db", metavar="DB", help="a database written by 'nspmr bench'")
     p.add_argument("--out", metavar="DIR", help="write report.md, lengths.png and success.png here")
     p.add_argument("--csv", metavar="FILE", help="write one CSV row per run")
+    p.add_argument("--html", metavar="DIR",
+                   help="write DIR/index.html: one self-contained page (no network needed) "
+                   "with the tables, the figures, the runs filtered by map, planner and "
+                   "status, and a viewer that draws the stored path of the run clicked")
     p.add_argument("--pivot", action="store_true",
                    help="one row per map, one column per planner: success rate / median "
                    "length / optimum (a single run: its length / optimum, or its status)")
+
+    p = sub.add_parser("show", help="draw a run stored by 'nspmr bench', without running it",
+                       description="Print a stored run (from its trajectory in the bench "
+                       "database) and draw it exactly as 'nspmr run --plot' draws it, or "
+                       "animate it; the run ids are in 'nspmr report --csv' (run_id).")
+    p.add_argument("db", metavar="DB", help="a database written by 'nspmr bench'")
+    p.add_argument("run_id", type=_positive_int, metavar="RUN_ID", help="the run's id")
+    p.add_argument("--plot", metavar="FILE.png", help="save a plot of the run")
+    p.add_argument("--animate", metavar="FILE.gif",
+                   help="write an animation (.gif, or .mp4 where ffmpeg is installed)")
+    p.add_argument("--frames", type=_positive_int, default=200, metavar="N",
+                   help="at most N animation frames (default 200)")
+    p.add_argument("--json", action="store_true", help="print the run as JSON")
 
     sub.add_parser("list", help="list the planners and the built-in scenarios",
                    description="List the planners (with their sources and options) and the "

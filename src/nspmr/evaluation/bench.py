@@ -39,6 +39,7 @@ from nspmr.scenarios.generate import SUITES
 from nspmr.world.maps import load_movingai_map, load_movingai_scen
 from nspmr.sim.noise import parse_noise
 from nspmr.evaluation.optimum import shortest_path
+from nspmr.evaluation import trajectories as _traj
 
 SCHEMA = """
 CREATE TABLE IF NOT EXISTS experiments (
@@ -80,10 +81,14 @@ CREATE TABLE IF NOT EXISTS runs (
     noise TEXT NOT NULL,            -- JSON of the noise settings, "{}" for none
     wall_time_s REAL,
     message TEXT,
-    finished_at TEXT NOT NULL
+    finished_at TEXT NOT NULL,
+    radius REAL                     -- the robot's radius (m); NULL: the world's own
 );
 CREATE INDEX IF NOT EXISTS runs_by_config ON runs (config_id, map);
-"""
+""" + _traj.SCHEMA
+
+#: columns added to ``runs`` after it was first released: (name, SQL type)
+ADDED_RUN_COLUMNS = (("radius", "REAL"),)
 
 
 @dataclass(frozen=True)
@@ -103,6 +108,8 @@ class Task:
     optimal: float | None = None   # known optimum (the .scen column), else computed
     max_steps: int | None = None
     noise: str = "{}"              # JSON of nspmr.noise.Noise fields, "{}" for none
+    radius: float | None = None    # the robot's radius (m); None: the world's own
+    trajectories: bool = True      # store the run's trajectory and events (not in the key)
 
     @property
     def key(self) -> str:
@@ -110,7 +117,15 @@ class Task:
                  self.seed, self.max_steps]
         if self.noise != "{}":
             parts.append(self.noise)
+        if self.radius is not None:
+            parts.append({"radius": self.radius})
         return json.dumps(parts)
+
+    @property
+    def world(self) -> dict:
+        """How to rebuild this task's world (stored with its trajectory, for ``nspmr show``)."""
+        return {"kind": self.kind, "source": self.source, "scen": self.scen, "row": self.row,
+                "seed": self.seed, "radius": self.radius}
 
 
 def _digest(path: str) -> str:
@@ -127,11 +142,25 @@ def _scenario(kind: str, source: str, scen: str | None, row: int, seed: int):
     return load_scenario(source)
 
 
+def scenario_of(world: dict, db: str = ""):
+    """The scenario of a stored run's ``world`` record (see :attr:`Task.world`)."""
+    try:
+        scen = _scenario(world["kind"], world["source"], world["scen"], world["row"],
+                         world["seed"])
+    except ScenarioError as e:
+        raise ScenarioError(db, "RUN_ID", f"cannot rebuild the run's world: {e}") from None
+    return scen.with_overrides(radius=world.get("radius"))
+
+
 def run_task(task: Task) -> dict:
     """Run one task (in a worker) and return the row to store."""
     t0 = time.perf_counter()
     scen = _scenario(task.kind, task.source, task.scen, task.row, task.seed)
     optimal = task.optimal
+    if task.radius is not None:
+        scen = scen.with_overrides(radius=task.radius)
+        if scen.robot.radius > 0:
+            optimal = None       # the .scen's optimum is a point robot's
     if optimal is None:
         optimal = shortest_path(scen).length
     noise = None
@@ -148,6 +177,8 @@ def run_task(task: Task) -> dict:
         "sensor_rays": r.sensor.rays, "sensor_range": r.sensor.range, "step": r.step,
         "noise": task.noise,
         "wall_time_s": time.perf_counter() - t0, "message": r.message,
+        "radius": task.radius,
+        **({"_trajectory": _traj.record(r, task.world)} if task.trajectories else {}),
     }
 
 
@@ -195,12 +226,15 @@ def suite_tasks(spec: str) -> list[tuple]:
 
 def make_tasks(worlds: Iterable[tuple], configs: Sequence[tuple[str, dict]],
                sensor_ranges: Sequence[float | None] = (None,), max_steps: int | None = None,
-               noises: Sequence[dict | None] = (None,), seeds: int = 1) -> list[Task]:
-    """Every world x planner configuration x sensor range x noise level (x seed).
+               noises: Sequence[dict | None] = (None,), seeds: int = 1,
+               radii: Sequence[float | None] = (None,),
+               trajectories: bool = True) -> list[Task]:
+    """Every world x planner configuration x sensor range x noise level (x seed) x radius.
 
     ``configs`` are (planner name, options) pairs, so that one planner may
     appear with several settings.  With noise, each run is repeated with
-    ``seeds`` seeds: the noise's own seed plus 0, 1, ...
+    ``seeds`` seeds: the noise's own seed plus 0, 1, ...  ``radii`` are robot
+    radii (None: each world's own); ``trajectories`` stores each run's path.
     """
     tasks = []
     for w in worlds:
@@ -213,8 +247,10 @@ def make_tasks(worlds: Iterable[tuple], configs: Sequence[tuple[str, dict]],
                     for k in range(seeds if n else 1):
                         noise = "{}" if not n else json.dumps(
                             {**n, "seed": int(n.get("seed", 0)) + k}, sort_keys=True)
-                        tasks.append(Task(kind, source, ident, name, row, planner, opts_json, d,
-                                          world_seed, scen, optimal, max_steps, noise))
+                        for rad in radii:
+                            tasks.append(Task(kind, source, ident, name, row, planner,
+                                              opts_json, d, world_seed, scen, optimal,
+                                              max_steps, noise, rad, trajectories))
     return tasks
 
 
@@ -234,6 +270,11 @@ class Store:
             self.conn = sqlite3.connect(path, timeout=60)
             self.conn.execute("PRAGMA journal_mode=WAL")
             self.conn.executescript(SCHEMA)
+            have = {c[1] for c in self.conn.execute("PRAGMA table_info(runs)")}
+            for col, kind in ADDED_RUN_COLUMNS:
+                if col not in have:
+                    with self.conn:
+                        self.conn.execute(f"ALTER TABLE runs ADD COLUMN {col} {kind}")
         except sqlite3.DatabaseError as e:
             raise ScenarioError(path, "--db", f"not a usable SQLite database: {e}") from None
         self.path = path
@@ -263,12 +304,16 @@ class Store:
         return {k for (k,) in self.conn.execute("SELECT task_key FROM runs")}
 
     def write(self, experiment_id: int, config_id: int, row: dict) -> bool:
+        row = dict(row)
+        trajectory = row.pop("_trajectory", None)
         cols = ["experiment_id", "config_id", *row.keys(), "finished_at"]
         vals = [experiment_id, config_id, *row.values(), time.strftime("%Y-%m-%dT%H:%M:%S%z")]
         with self.conn:
             cur = self.conn.execute(
                 f"INSERT OR IGNORE INTO runs ({', '.join(cols)}) "
                 f"VALUES ({', '.join('?' * len(cols))})", vals)
+            if cur.rowcount == 1 and trajectory is not None:
+                _traj.write(self.conn, cur.lastrowid, trajectory)
         return cur.rowcount == 1
 
 
@@ -359,9 +404,12 @@ def task_summary(tasks: list[Task]) -> str:
     worlds = len({(t.world_id, t.row) for t in tasks})
     configs = len({(t.planner, t.options) for t in tasks})
     noises = len({t.noise for t in tasks})
+    radii = len({t.radius for t in tasks})
     return (f"{len(tasks)} runs: {worlds} worlds x {configs} planner configs x "
-            f"{len({t.sensor_range for t in tasks})} sensor settings x {noises} noise settings")
+            f"{len({t.sensor_range for t in tasks})} sensor settings x {noises} noise settings"
+            + (f" x {radii} robot radii" if radii > 1 or None not in {t.radius for t in tasks}
+               else ""))
 
 
 __all__ = ["Task", "Store", "bench", "make_tasks", "movingai_tasks", "scenario_tasks",
-           "suite_tasks", "run_task", "spread"]
+           "suite_tasks", "run_task", "scenario_of", "spread"]

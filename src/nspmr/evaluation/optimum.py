@@ -6,6 +6,12 @@ polygonal obstacles is a polyline that bends only at obstacle vertices, so
 Dijkstra over the graph of mutually visible vertices (plus start and goal)
 finds it.  The path may touch obstacle boundaries (zero clearance); the
 simulated robot may not, so this is a strict lower bound on any run.
+
+A robot with a radius gets the optimum of the same body: the same searches
+run in its configuration space (:mod:`nspmr.world.configspace`), among the
+grown polygons and walls pulled in, or on the inflated grid.  The grown
+polygons' arcs are chords just outside the true circles, so this optimum is
+at most a fraction of a percent above the exact one for the disc.
 """
 
 from __future__ import annotations
@@ -44,8 +50,13 @@ def shortest_path(scenario: Scenario) -> ShortestPath:
     the start and the goal (:func:`grid_shortest_path`), the optimum of the
     MovingAI benchmarks.
     """
+    radius = scenario.robot.radius
     if scenario.grid is not None:
-        return grid_shortest_path(scenario.grid, scenario.start, scenario.goal)
+        grid = scenario.grid
+        if radius > 0:
+            from nspmr.world.configspace import inflate_grid
+            grid = inflate_grid(grid, radius)
+        return grid_shortest_path(grid, scenario.start, scenario.goal)
     return polygon_shortest_path(scenario)
 
 
@@ -54,14 +65,22 @@ def polygon_shortest_path(scenario: Scenario) -> ShortestPath:
     start, goal = scenario.start, scenario.goal
     blocked = shapely.unary_union([shapely.Polygon(p) for p in scenario.obstacles]) \
         if scenario.obstacles else shapely.Polygon()
+    bounds = scenario.bounds
+    if scenario.robot.radius > 0:          # the configuration space of a round robot
+        from nspmr.world import configspace as cs
+        blocked = cs.grow_polygons(scenario.obstacles, scenario.robot.radius)
+        if bounds is not None:
+            bounds = cs.shrink_bounds(bounds, scenario.robot.radius)
+            if bounds is None:
+                return ShortestPath(math.inf, ())
     nodes: list[Point] = [start, goal]
     for poly in getattr(blocked, "geoms", [blocked]):
         if poly.is_empty:
             continue
         for ring in [poly.exterior, *poly.interiors]:
             nodes.extend(tuple(map(float, c)) for c in list(ring.coords)[:-1])
-    if scenario.bounds is not None:
-        (x0, y0), (x1, y1) = scenario.bounds
+    if bounds is not None:
+        (x0, y0), (x1, y1) = bounds
         inside = [(x0 <= x <= x1 and y0 <= y <= y1) for x, y in nodes]
         nodes = [p for p, ok in zip(nodes, inside) if ok]
         box = shapely.box(x0, y0, x1, y1)

@@ -14,7 +14,8 @@ from nspmr.core.errors import ScenarioError
 
 CORRECT_UNREACHABLE = "unreachable (correct)"   # the verdict, on a world labelled unreachable
 CSV_COLUMNS = ["map", "row", "planner", "status", "path_length", "optimal_length", "steps",
-               "planning_time_s"]
+               "planning_time_s", "experiment", "sensor_rays", "sensor_range", "seed", "noise",
+               "radius", "run_id"]
 
 
 @dataclass
@@ -80,18 +81,30 @@ def noise_label(noise: str) -> str:
     return ",".join(f"{k}={v:g}" for k, v in sorted(d.items()))
 
 
+def radius_column(conn: sqlite3.Connection) -> str:
+    """``r.radius``, or NULL for a database written before runs had a radius."""
+    have = {c[1] for c in conn.execute("PRAGMA table_info(runs)")}
+    return "r.radius" if "radius" in have else "NULL"
+
+
+def radius_label(radius) -> str:
+    """`` r=R`` for a robot with a swept radius, else nothing."""
+    return f" r={radius:g}" if radius is not None else ""
+
+
 def load_groups(db: str) -> list[Group]:
     conn = _open(db)
     rows = conn.execute(
         "SELECT c.planner, c.options, c.sensor_range, r.map, r.status, r.path_length, "
-        "r.optimal_length, r.steps, r.planning_time_s, r.noise, r.reachable FROM runs r "
+        "r.optimal_length, r.steps, r.planning_time_s, r.noise, r.reachable, "
+        f"{radius_column(conn)} FROM runs r "
         "JOIN planner_configs c ON c.id = r.config_id ORDER BY r.map, c.id").fetchall()
     conn.close()
     groups: dict[tuple[str, str, str], Group] = {}
-    for planner, options, d, mp, status, length, opt, steps, ptime, noise, reachable in rows:
+    for planner, options, d, mp, status, length, opt, steps, ptime, noise, reachable, rad in rows:
         if status == "unreachable" and reachable == 0:
             status = CORRECT_UNREACHABLE
-        label = config_label(planner, options, d)
+        label = config_label(planner, options, d) + radius_label(rad)
         nl = noise_label(noise)
         g = groups.setdefault((label, mp, nl), Group(planner, label, mp, noise=nl))
         g.statuses[status] = g.statuses.get(status, 0) + 1
@@ -178,8 +191,11 @@ def write_csv(db: str, path: str) -> int:
     conn = _open(db)
     rows = conn.execute(
         "SELECT r.map, r.row, c.planner, r.status, r.path_length, r.optimal_length, r.steps, "
-        "r.planning_time_s FROM runs r JOIN planner_configs c ON c.id = r.config_id "
-        "ORDER BY r.map, r.row, c.id").fetchall()
+        "r.planning_time_s, e.name, r.sensor_rays, r.sensor_range, r.seed, r.noise, "
+        f"{radius_column(conn)}, r.id FROM runs r "
+        "JOIN planner_configs c ON c.id = r.config_id "
+        "JOIN experiments e ON e.id = r.experiment_id "
+        "ORDER BY r.map, r.row, c.id, r.id").fetchall()
     conn.close()
     try:
         with open(path, "w", newline="", encoding="utf-8") as f:

@@ -15,11 +15,18 @@ The file format (units in metres)::
       - {polygon: [...], velocity: [0, 1], period: 8}          # back and forth
       - {polygon: [...], waypoints: [[0, 0], [5, 0]], speed: 1}  # looping
     noise: {range_sigma: 0.02, dropout: 0.01, heading_sigma: 1, scale_sigma: 0.01, seed: 3}
-    robot: {step: 0.2, speed: 10}    # optional; step = delta, the robot's length
+    robot: {step: 0.2, speed: 10, radius: 0.105}   # optional; step = delta, the robot's
+                                     # length; radius: a round body (default 0, a point)
     sensor: {rays: 8, range: 1.0}    # optional; rays defaults to each planner's own ring
 
 Every problem is reported as a :class:`ScenarioError` naming the file and the
 key at fault.
+
+A robot with a ``radius`` moves in the configuration space: :meth:`Scenario.world`
+grows every obstacle (and the map's blocked cells, and the moving obstacles) by
+the radius and pulls the walls in (:mod:`nspmr.world.configspace`), so every
+planner, unchanged, keeps its body clear; a start or goal closer than the
+radius to an obstacle is refused.
 """
 
 from __future__ import annotations
@@ -49,9 +56,13 @@ __all__ = ["Scenario", "Robot", "ScenarioError", "parse_scenario", "read_scenari
 class Robot:
     step: float = 0.2     # delta, the robot's length; NSPMR's lattice pitch is delta/2
     speed: float = 10.0   # m/s, Table 2
+    radius: float = 0.0   # m: a round body (nav2's robot_radius); 0 is a point robot
 
     def to_dict(self) -> dict:
-        return {"step": self.step, "speed": self.speed}
+        d = {"step": self.step, "speed": self.speed}
+        if self.radius > 0:
+            d["radius"] = self.radius
+        return d
 
 
 @dataclass(frozen=True)
@@ -71,14 +82,37 @@ class Scenario:
     noise: Noise = field(default_factory=Noise)
 
     def world(self) -> PolygonWorld | GridWorld | DynamicWorld:
+        """The world the robot's centre moves in: the obstacles grown by its radius."""
+        r = self.robot.radius
+        if r > 0:
+            return self._grown_world(r)
         static = GridWorld(self.grid) if self.grid is not None else \
             PolygonWorld(self.obstacles, self.bounds)
         if self.dynamic_obstacles:
             return DynamicWorld(static, list(self.dynamic_obstacles))
         return static
 
+    def _grown_world(self, r: float) -> PolygonWorld | GridWorld | DynamicWorld:
+        from nspmr.world import configspace as cs
+
+        src = self.source or self.name
+        if self.grid is not None:
+            static = GridWorld(cs.inflate_grid(self.grid, r))
+        else:
+            bounds = None
+            if self.bounds is not None:
+                bounds = cs.shrink_bounds(self.bounds, r)
+                if bounds is None:
+                    raise ScenarioError(src, "robot.radius", f"{r:g} m: the robot does not "
+                                        "fit between the bounds")
+            static = PolygonWorld(cs.rings(cs.grow_polygons(self.obstacles, r)), bounds)
+        if self.dynamic_obstacles:
+            return DynamicWorld(static, [m.grown(r) for m in self.dynamic_obstacles])
+        return static
+
     def with_overrides(self, *, step: float | None = None,
-                       sensor_range: float | None = None) -> "Scenario":
+                       sensor_range: float | None = None,
+                       radius: float | None = None) -> "Scenario":
         s = self
         if step is not None:
             _positive(step, s.source or s.name, "step")
@@ -86,6 +120,10 @@ class Scenario:
         if sensor_range is not None:
             _positive(sensor_range, s.source or s.name, "sensor range")
             s = replace(s, sensor_range=float(sensor_range))
+        if radius is not None and float(radius) != s.robot.radius:
+            _nonnegative(radius, s.source or s.name, "radius")
+            s = replace(s, robot=replace(s.robot, radius=float(radius)))
+            validate_placement(s)
         return s
 
     def extent(self) -> tuple[float, float, float, float]:
@@ -183,9 +221,10 @@ def scenario_from_dict(data: Any, source: str = "<dict>") -> Scenario:
         obstacles = _obstacles(data["obstacles"], source)
     robot = Robot()
     if data.get("robot") is not None:
-        r = _mapping(data["robot"], source, "robot", ("step", "speed"))
+        r = _mapping(data["robot"], source, "robot", ("step", "speed", "radius"))
         robot = Robot(step=_positive(r.get("step", robot.step), source, "robot.step"),
-                      speed=_positive(r.get("speed", robot.speed), source, "robot.speed"))
+                      speed=_positive(r.get("speed", robot.speed), source, "robot.speed"),
+                      radius=_nonnegative(r.get("radius", 0.0), source, "robot.radius"))
     sensor_range, sensor_rays = 1.0, None
     if data.get("sensor") is not None:
         s = _mapping(data["sensor"], source, "sensor", ("rays", "range"))
@@ -226,6 +265,72 @@ def validate_placement(scen: Scenario) -> None:
                 if shapely.Polygon(m.polygon).covers(pt):
                     raise ScenarioError(src, key, f"{list(p)} lies inside dynamic_obstacles[{i}] "
                                         "at t = 0")
+    if scen.robot.radius > 0:
+        _validate_body(scen, src)
+
+
+def _validate_body(scen: Scenario, src: str) -> None:
+    """A round robot's start and goal: at least its radius from every obstacle, and
+    outside the grown obstacles it moves among (which add a small safety margin)."""
+    import shapely
+
+    from nspmr.world import configspace as cs
+
+    r = scen.robot.radius
+    if scen.bounds is not None and scen.grid is None and cs.shrink_bounds(scen.bounds, r) is None:
+        raise ScenarioError(src, "robot.radius", f"{r:g} m: the robot does not fit between "
+                            "the bounds")
+    grown_grid = cs.inflate_grid(scen.grid, r) if scen.grid is not None else None
+    grown = cs.grow_polygons(scen.obstacles, r)
+    near: list[tuple[str, Any]] = []
+    if scen.grid is not None:
+        g = scen.grid
+        near.append(("a blocked cell of the map", g))
+    near += [(f"obstacles[{i}]", shapely.Polygon(poly)) for i, poly in enumerate(scen.obstacles)]
+    if scen.bounds is not None:
+        (x0, y0), (x1, y1) = scen.bounds
+        near.append(("the bounds", shapely.box(x0, y0, x1, y1).exterior))
+    keys = [("start", scen.start), ("goal", scen.goal)]
+    for key, p in keys:
+        pt = shapely.Point(p)
+        for what, geom in near:
+            d = _grid_distance(geom, p) if isinstance(geom, GridMap) else geom.distance(pt)
+            if d < r:
+                raise ScenarioError(src, key, f"{list(p)} is {d:.4g} m from {what}: closer than "
+                                    f"the robot's radius {r:g} m")
+        if key == "start":
+            for i, m in enumerate(scen.dynamic_obstacles):
+                d = shapely.Polygon(m.polygon).distance(pt)
+                if d < r:
+                    raise ScenarioError(src, key, f"{list(p)} is {d:.4g} m from "
+                                        f"dynamic_obstacles[{i}] at t = 0: closer than the "
+                                        f"robot's radius {r:g} m")
+        if (grown_grid is not None and not grown_grid.is_free(p)) or grown.covers(pt):
+            margin = (f"the grid's inflation blocks every cell closer than {r:g} m to a "
+                      "blocked cell") if scen.grid is not None else \
+                (f"obstacles grow by {cs.grow_distance(r):.4g} m, so that their chords "
+                 "clear the circle")
+            raise ScenarioError(src, key, f"{list(p)} is at least the robot's radius {r:g} m "
+                                f"from every obstacle but inside the grown ones ({margin}): "
+                                "move it a little further out")
+
+
+def _grid_distance(grid: GridMap, p: Point) -> float:
+    """Exact distance from a point to the nearest blocked cell's square (or the border)."""
+    import numpy as np
+
+    x, y = p
+    x0, y0 = grid.origin
+    res = grid.resolution
+    rows, cols = grid.blocked.shape
+    (bx0, by0), (bx1, by1) = grid.bounds()
+    best = min(x - bx0, bx1 - x, y - by0, by1 - y)        # the border is a wall
+    jj, ii = np.nonzero(grid.blocked)
+    if len(ii):
+        dx = np.maximum(0.0, np.maximum(x0 + ii * res - x, x - (x0 + (ii + 1) * res)))
+        dy = np.maximum(0.0, np.maximum(y0 + jj * res - y, y - (y0 + (jj + 1) * res)))
+        best = min(best, float(np.min(np.hypot(dx, dy))))
+    return max(best, 0.0)
 
 
 def _number(v: Any, source: str, key: str) -> float:
@@ -241,6 +346,13 @@ def _positive(v: Any, source: str, key: str) -> float:
     f = _number(v, source, key)
     if f <= 0:
         raise ScenarioError(source, key, f"must be positive, got {v!r}")
+    return f
+
+
+def _nonnegative(v: Any, source: str, key: str) -> float:
+    f = _number(v, source, key)
+    if f < 0:
+        raise ScenarioError(source, key, f"must be zero or positive, got {v!r}")
     return f
 
 

@@ -53,6 +53,17 @@ class MovingObstacle:
             lengths = [math.hypot(b[0] - a[0], b[1] - a[1]) for a, b in zip(loop, loop[1:])]
             object.__setattr__(self, "_loop", (loop, lengths, sum(lengths)))
 
+    def grown(self, radius: float) -> "MovingObstacle":
+        """The same motion with the polygon grown by ``radius`` (the robot's configuration
+        space); a bounce still turns where the original polygon meets the bounds."""
+        from dataclasses import replace
+
+        from nspmr.world.configspace import grow_polygon
+
+        out = replace(self, polygon=grow_polygon(self.polygon, radius))
+        object.__setattr__(out, "_box", self._box)    # the motion is the original's
+        return out
+
     @property
     def max_speed(self) -> float:
         if self.waypoints is not None:
