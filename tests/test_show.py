@@ -134,3 +134,14 @@ def test_an_older_database_gains_the_new_columns(tmp_path):
     with sqlite3.connect(path) as c:
         assert "radius" in {col[1] for col in c.execute("PRAGMA table_info(runs)")}
         assert tr.has_table(c, "trajectories")
+
+
+def test_show_draws_a_body_as_run_draws_it(tmp_path, capsys):
+    path = str(tmp_path / "r.sqlite")
+    assert main(["bench", "--scenario", "paper-1", "--planners", "bug2", "--radius", "0.3",
+                 "--db", path, "--no-progress", "--workers", "1"]) == 0
+    shown, ran = tmp_path / "show.png", tmp_path / "run.png"
+    assert main(["show", path, "1", "--plot", str(shown)]) == 0
+    assert "robot radius  0.3 m" in capsys.readouterr().out
+    assert main(["run", "paper-1", "-p", "bug2", "--radius", "0.3", "--plot", str(ran)]) == 0
+    assert shown.read_bytes() == ran.read_bytes()

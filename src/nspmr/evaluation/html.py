@@ -67,11 +67,16 @@ def _png_uri(path: str) -> str:
         return "data:image/png;base64," + base64.b64encode(f.read()).decode("ascii")
 
 
-def _grid_png(grid) -> str:
-    """The blocked cells as a PNG data URI: dark where blocked, row 0 of the image on top."""
+def _grid_png(grid, radius: float = 0.0) -> str:
+    """The blocked cells as a PNG data URI, row 0 of the image on top: dark where
+    blocked, light grey where a robot of ``radius`` may not put its centre."""
     from PIL import Image
 
     img = np.where(np.flipud(grid.blocked), 90, 255).astype(np.uint8)
+    if radius > 0:
+        from nspmr.world.configspace import inflate_grid
+        grown = np.flipud(inflate_grid(grid, radius).blocked & ~grid.blocked)
+        img[grown] = 222
     buf = io.BytesIO()
     Image.fromarray(img, mode="L").save(buf, format="PNG", optimize=True)
     return "data:image/png;base64," + base64.b64encode(buf.getvalue()).decode("ascii")
@@ -91,9 +96,10 @@ def world_json(scen, grids: dict) -> dict:
     if scen.grid is not None:
         g = scen.grid
         key = hashlib.sha1(np.ascontiguousarray(g.blocked).tobytes()
-                           + repr((g.blocked.shape, g.resolution, g.origin)).encode()).hexdigest()
+                           + repr((g.blocked.shape, g.resolution, g.origin,
+                                   scen.robot.radius)).encode()).hexdigest()
         if key not in grids:
-            grids[key] = _grid_png(g)
+            grids[key] = _grid_png(g, scen.robot.radius)
         rows, cols = g.blocked.shape
         d["grid"] = {"key": key, "origin": list(map(float, g.origin)),
                      "resolution": float(g.resolution), "cols": cols, "rows": rows}
@@ -219,7 +225,7 @@ h1 { font-size: 1.5em; margin: .8em 0 .2em; }
 h2 { font-size: 1.15em; margin: 1.4em 0 .4em; border-bottom: 1px solid #ddd; }
 .summary { color: #555; margin: 0 0 1em; }
 table { border-collapse: collapse; font-size: 12.5px; }
-th, td { padding: 2px 8px; border-bottom: 1px solid #eee; white-space: nowrap; }
+th, td { padding: 2px 6px; border-bottom: 1px solid #eee; white-space: nowrap; }
 th { background: #f4f4f4; position: sticky; top: 0; text-align: left; }
 tr.pooled td { font-weight: 600; background: #fafafa; }
 .scroll { overflow: auto; max-height: 420px; border: 1px solid #ddd; }
@@ -270,6 +276,7 @@ successful runs.</p>
 <label>map <select id="f-map"></select></label>
 <label>planner <select id="f-planner"></select></label>
 <label>status <select id="f-status"></select></label>
+<label><input type="checkbox" id="f-frame" checked> frame the path</label>
 <span id="count"></span>
 </div>
 <div class="scroll" style="max-height: 560px">
@@ -386,9 +393,22 @@ function polygon(ctx, t, pts, fill, stroke, dash) {
                 ctx.setLineDash([]); }
 }
 
-function drawWorld(ctx, canvas, world, run) {
+/* the view: the whole world, or (frame the path) the path, start and goal with room
+   around them, so that a short run on a large map is not a speck */
+function viewOf(world, run, pts) {
   const ext = world.extent.slice();
-  const t = transform(canvas, ext);
+  if (!document.getElementById("f-frame").checked || !pts.length) return ext;
+  const xs = pts.map(p => p[0]).concat([run.start[0], run.goal[0]]);
+  const ys = pts.map(p => p[1]).concat([run.start[1], run.goal[1]]);
+  let x0 = Math.min(...xs), x1 = Math.max(...xs), y0 = Math.min(...ys), y1 = Math.max(...ys);
+  const pad = Math.max(0.15 * Math.max(x1 - x0, y1 - y0),
+                       0.03 * Math.max(ext[2] - ext[0], ext[3] - ext[1]));
+  return [Math.max(ext[0], x0 - pad), Math.max(ext[1], y0 - pad),
+          Math.min(ext[2], x1 + pad), Math.min(ext[3], y1 + pad)];
+}
+
+function drawWorld(ctx, canvas, world, run, pts) {
+  const t = transform(canvas, viewOf(world, run, pts));
   ctx.fillStyle = "#fff"; ctx.fillRect(0, 0, canvas.width, canvas.height);
   if (world.grid) {
     const g = world.grid, im = gridImage(g.key);
@@ -398,7 +418,8 @@ function drawWorld(ctx, canvas, world, run) {
       ctx.drawImage(im, gx, gy, g.cols * g.resolution * t.s, g.rows * g.resolution * t.s);
     };
     if (im.complete && im.naturalWidth) draw();
-    else return new Promise(res => { im.onload = () => res(drawWorld(ctx, canvas, world, run)); });
+    else return new Promise(res => {
+      im.onload = () => res(drawWorld(ctx, canvas, world, run, pts)); });
   }
   for (const p of world.grown) polygon(ctx, t, p, null, "#999", [4, 3]);
   for (const p of world.obstacles) polygon(ctx, t, p, "#bfbfbf", "#4d4d4d");
@@ -441,7 +462,7 @@ async function show(id) {
   }
   const world = WORLDS[run.world];
   const pts = await pathOf(run);
-  const t = await drawWorld(ctx, canvas, world, run);
+  const t = await drawWorld(ctx, canvas, world, run, pts);
   ctx.beginPath();
   pts.forEach(([x, y], i) => i ? ctx.lineTo(t.X(x), t.Y(y)) : ctx.moveTo(t.X(x), t.Y(y)));
   ctx.strokeStyle = "#1f77b4"; ctx.lineWidth = 1.8; ctx.stroke(); ctx.lineWidth = 1;
@@ -457,6 +478,10 @@ async function show(id) {
     (run.message ? "\n" + run.message : "");
 }
 
+document.getElementById("f-frame").addEventListener("change", () => {
+  const id = Number(document.getElementById("view").dataset.runId);
+  if (id) show(id);
+});
 fillSelect("f-map", uniq("map"));
 fillSelect("f-planner", uniq("planner"));
 fillSelect("f-status", uniq("status"));

@@ -77,6 +77,8 @@ def draw_scenario(ax, scenario: Scenario, results: Sequence[Result] = ()) -> Non
         (x0, y0), (x1, y1) = scenario.grid.bounds()
         ax.imshow(scenario.grid.blocked, origin="lower", extent=(x0, x1, y0, y1),
                   cmap="Greys", vmin=0, vmax=1.6, interpolation="nearest", zorder=0)
+    if scenario.robot.radius > 0:
+        _draw_configuration_space(ax, scenario)
     for i, poly in enumerate(scenario.obstacles):
         ax.add_patch(PolygonPatch(poly, closed=True, facecolor="0.75", edgecolor="0.3",
                                   linewidth=0.8, zorder=1))
@@ -106,6 +108,29 @@ def draw_scenario(ax, scenario: Scenario, results: Sequence[Result] = ()) -> Non
     ax.set_xlabel("x (m)")
     ax.set_ylabel("y (m)")
     ax.grid(True, linewidth=0.3, alpha=0.5)
+
+
+def _draw_configuration_space(ax, scenario: Scenario) -> None:
+    """Where a round robot's centre may not go: grown polygons dashed, inflated cells light."""
+    import numpy as np
+
+    from nspmr.world import configspace as cs
+
+    r = scenario.robot.radius
+    if scenario.grid is not None:
+        g = scenario.grid
+        grown = cs.inflate_grid(g, r).blocked & ~g.blocked
+        (x0, y0), (x1, y1) = g.bounds()
+        ax.imshow(np.ma.masked_where(~grown, grown.astype(float)), origin="lower",
+                  extent=(x0, x1, y0, y1), cmap="Greys", vmin=0, vmax=8,
+                  interpolation="nearest", zorder=0.5)
+        ax.fill([], [], color="0.93", label=f"inflated by the robot radius {r:g} m")
+    else:
+        ax.fill([], [], fill=False, edgecolor="0.55", linestyle="--",
+                label=f"grown by the robot radius {r:g} m")
+    for ring in cs.rings(cs.grow_polygons(scenario.obstacles, r)):
+        ax.add_patch(PolygonPatch(ring, closed=True, fill=False, edgecolor="0.55",
+                                  linestyle="--", linewidth=0.7, zorder=1))
 
 
 def plot_runs(scenario: Scenario, results: Sequence[Result], title: str | None = None,
