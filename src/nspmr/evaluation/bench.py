@@ -177,7 +177,7 @@ def run_task(task: Task) -> dict:
         "sensor_rays": r.sensor.rays, "sensor_range": r.sensor.range, "step": r.step,
         "noise": task.noise,
         "wall_time_s": time.perf_counter() - t0, "message": r.message,
-        "radius": task.radius,
+        "radius": task.radius if task.radius is not None else (scen.robot.radius or None),
         **({"_trajectory": _traj.record(r, task.world)} if task.trajectories else {}),
     }
 
