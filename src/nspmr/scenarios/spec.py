@@ -284,8 +284,7 @@ def _validate_body(scen: Scenario, src: str) -> None:
     grown = cs.grow_polygons(scen.obstacles, r)
     near: list[tuple[str, Any]] = []
     if scen.grid is not None:
-        g = scen.grid
-        near.append(("a blocked cell of the map", g))
+        near.append(("a blocked cell of the map", scen.grid))
     near += [(f"obstacles[{i}]", shapely.Polygon(poly)) for i, poly in enumerate(scen.obstacles)]
     if scen.bounds is not None:
         (x0, y0), (x1, y1) = scen.bounds
@@ -305,7 +304,9 @@ def _validate_body(scen: Scenario, src: str) -> None:
                     raise ScenarioError(src, key, f"{list(p)} is {d:.4g} m from "
                                         f"dynamic_obstacles[{i}] at t = 0: closer than the "
                                         f"robot's radius {r:g} m")
-        if (grown_grid is not None and not grown_grid.is_free(p)) or grown.covers(pt):
+        movers = scen.dynamic_obstacles if key == "start" else ()
+        if (grown_grid is not None and not grown_grid.is_free(p)) or grown.covers(pt) or any(
+                shapely.Polygon(m.grown(r).polygon).covers(pt) for m in movers):
             margin = (f"the grid's inflation blocks every cell closer than {r:g} m to a "
                       "blocked cell") if scen.grid is not None else \
                 (f"obstacles grow by {cs.grow_distance(r):.4g} m, so that their chords "
