@@ -84,6 +84,7 @@ nav:
       - Command line: cli.md
       - Python API: api.md
       - Gymnasium environment: gym.md
+      - Stored runs, the HTML report, a robot body: viewer.md
       - Examples: examples.md
       - Statuses: statuses.md
       - Bad input: bad-input.md
