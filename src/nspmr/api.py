@@ -12,7 +12,8 @@ from nspmr.sim.noise import Noise
 from nspmr.core.observation import Point
 from .planners import Planner, make_planner
 from nspmr.sim.result import Result
-from nspmr.scenarios.spec import Robot, Scenario, ScenarioError, read_scenario, validate_placement
+from nspmr.scenarios.spec import (Robot, Scenario, ScenarioError, check_point, read_scenario,
+                                  validate_placement)
 from nspmr.sim.simulator import Run, run
 from nspmr.scenarios.catalogue import BUILTIN
 
@@ -101,7 +102,7 @@ def load_map_scenario(path: str, *, start: Point | None = None, goal: Point | No
                                 "(MovingAI cells), or --scen FILE --row K")
         cells = {}
         for key, c in (("start", start), ("goal", goal)):
-            x, y = c
+            x, y = check_point(c, path, f"--{key}")      # finite, within the coordinate limit
             if x != int(x) or y != int(y):
                 raise ScenarioError(path, f"--{key}", f"MovingAI cells are whole numbers, got {c}")
             rows_, cols_ = grid.shape

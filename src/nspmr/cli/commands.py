@@ -10,6 +10,7 @@ import sys
 
 from nspmr._version import __version__
 from nspmr.api import simulate
+from nspmr.core.errors import InputError
 from nspmr.cli.parser import UsageError, _load, _option, _positive_float
 from nspmr.planners import PLANNERS
 from nspmr.scenarios.spec import Scenario
@@ -26,19 +27,31 @@ def _planner_names(text: str) -> list[str]:
     return names
 
 
+def _check_output_file(path: str, flag: str) -> None:
+    """An output file we can write, checked before any work: not a directory, in a
+    directory that exists and is writable, not an existing file we may not replace."""
+    if os.path.isdir(path):
+        raise UsageError(f"{path}: {flag}: is a directory; give a file name")
+    parent = os.path.dirname(os.path.abspath(path))
+    if not os.path.isdir(parent):
+        raise UsageError(f"{path}: {flag}: directory {parent} does not exist")
+    if os.path.exists(path) and not os.access(path, os.W_OK):
+        raise UsageError(f"{path}: {flag}: exists and is not writable")
+    if not os.path.exists(path) and not os.access(parent, os.W_OK):
+        raise UsageError(f"{path}: {flag}: directory {parent} is not writable")
+
+
 def _check_plot_path(path: str | None) -> None:
     if path is None:
         return
     from matplotlib.backend_bases import FigureCanvasBase
 
+    _check_output_file(path, "--plot")
     ext = os.path.splitext(path)[1].lower().lstrip(".")
     supported = FigureCanvasBase.get_supported_filetypes()
     if ext not in supported:
         raise UsageError(f"{path}: --plot: unknown image extension {('.' + ext) if ext else '(none)'}"
                          f" (use one of: {', '.join('.' + e for e in sorted(supported))})")
-    parent = os.path.dirname(os.path.abspath(path))
-    if not os.path.isdir(parent):
-        raise UsageError(f"{path}: --plot: directory {parent} does not exist")
 
 
 def _planner_options(name: str) -> list[str]:
@@ -57,6 +70,7 @@ def _noise(args):
 def _check_animation_path(path: str | None) -> None:
     if path is not None:
         from nspmr.viz.animate import check_path
+        _check_output_file(path, "--animate")
         check_path(path)
 
 
@@ -83,6 +97,8 @@ def _simulate(scen: Scenario, planner: str, args, inline: dict | None = None) ->
         r = simulate(scen, planner, sensor_range=args.sensor_range, step=args.step,
                      max_steps=args.max_steps, noise=noise,
                      goal_tolerance=args.goal_tolerance, **options)
+    except InputError:
+        raise                                # already names its source and key
     except (TypeError, ValueError) as e:
         raise UsageError(f"{scen.source or scen.name}: {planner}: {e}") from None
     if inline:
@@ -224,9 +240,7 @@ def _cmd_scenario(args) -> int:
     if args.export is None:
         print(text, end="")
         return 0
-    parent = os.path.dirname(os.path.abspath(args.export))
-    if not os.path.isdir(parent):
-        raise UsageError(f"{args.export}: --export: directory {parent} does not exist")
+    _check_output_file(args.export, "--export")
     try:
         with open(args.export, "w", encoding="utf-8") as f:
             f.write(f"# exported by nspmr {__version__} from {scen.source or scen.name}\n")
@@ -353,6 +367,10 @@ def _cmd_bench(args) -> int:
 def _cmd_report(args) -> int:
     from nspmr.evaluation import report as rp
 
+    if args.csv:
+        _check_output_file(args.csv, "--csv")
+    if args.out and os.path.exists(args.out) and not os.path.isdir(args.out):
+        raise UsageError(f"{args.out}: --out: exists and is not a directory")
     groups = rp.load_groups(args.db)
     text = rp.pivot(groups) if args.pivot else rp.table(groups)
     print(text)

@@ -4,9 +4,11 @@ from __future__ import annotations
 
 import argparse
 import math
+import sys
 
 from nspmr._version import __version__
 from nspmr.api import load_scenario
+from nspmr.core.limits import MAX_COORDINATE, MIN_LENGTH
 from nspmr.planners import PLANNERS
 from nspmr.scenarios.spec import Scenario
 
@@ -15,22 +17,63 @@ class UsageError(Exception):
     """Bad command-line input: printed as one ``error:`` line, exit 2."""
 
 
+#: flags whose value may start with a minus sign: X,Y points (``--start -4,-4``)
+POINT_FLAGS = ("--start", "--goal")
+
+
+def join_negative_points(argv: list[str]) -> list[str]:
+    """``--start -4,-4`` as ``--start=-4,-4``: argparse would take ``-4,-4`` for a flag.
+
+    Only a value that follows a point flag, starts with ``-`` and holds a comma is
+    joined, so every other argument is read as before.
+    """
+    out: list[str] = []
+    i = 0
+    while i < len(argv):
+        tok = argv[i]
+        if tok in POINT_FLAGS and i + 1 < len(argv) and argv[i + 1].startswith("-") \
+                and "," in argv[i + 1]:
+            out.append(f"{tok}={argv[i + 1]}")
+            i += 2
+            continue
+        out.append(tok)
+        i += 1
+    return out
+
+
 class _Parser(argparse.ArgumentParser):
     def error(self, message: str) -> None:  # one line, exit 2
         raise UsageError(f"{message} (see '{self.prog} --help')")
 
+    def parse_known_args(self, args=None, namespace=None):
+        args = sys.argv[1:] if args is None else list(args)
+        return super().parse_known_args(join_negative_points(args), namespace)
 
-def _positive_float(flag: str):
+
+def _positive_float(flag: str, least: float = 0.0):
     def parse(text: str) -> float:
         try:
             v = float(text)
         except ValueError:
-            raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
+            raise argparse.ArgumentTypeError(f"expected a number, got {_short(text)}") from None
         if not math.isfinite(v) or v <= 0:
-            raise argparse.ArgumentTypeError(f"must be a positive finite number, got {text!r}")
+            raise argparse.ArgumentTypeError(f"must be a positive finite number, got "
+                                             f"{_short(text)}")
+        if v < least:
+            raise argparse.ArgumentTypeError(f"must be at least {least:g} m, got {_short(text)}")
         return v
     parse.__name__ = flag
     return parse
+
+
+def _short(text: str, n: int = 60) -> str:
+    r = repr(text)
+    return r if len(r) <= n else r[:n - 3] + "..."
+
+
+def _length(flag: str):
+    """A positive length in metres of at least MIN_LENGTH (a step, a range, a resolution)."""
+    return _positive_float(flag, MIN_LENGTH)
 
 
 def _int_at_least(low: int):
@@ -72,9 +115,12 @@ def _point_arg(flag: str):
         try:
             x, y = (float(v) for v in parts)
         except ValueError:
-            raise argparse.ArgumentTypeError(f"expected X,Y, got {text!r}") from None
+            raise argparse.ArgumentTypeError(f"expected X,Y, got {_short(text)}") from None
         if not (math.isfinite(x) and math.isfinite(y)):
-            raise argparse.ArgumentTypeError(f"must be finite, got {text!r}")
+            raise argparse.ArgumentTypeError(f"must be finite, got {_short(text)}")
+        if max(abs(x), abs(y)) > MAX_COORDINATE:
+            raise argparse.ArgumentTypeError(f"coordinates are limited to +-{MAX_COORDINATE:g}, "
+                                             f"got {_short(text)}")
         return (x, y)
     parse.__name__ = flag
     return parse
@@ -89,7 +135,7 @@ def _add_scenario_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("--scen", metavar="FILE.scen", help="a MovingAI scenario file (with --row)")
     p.add_argument("--row", type=_nonneg_int, metavar="K",
                    help="0-based row of --scen, counted after the version line")
-    p.add_argument("--resolution", type=_positive_float("--resolution"), metavar="M",
+    p.add_argument("--resolution", type=_length("--resolution"), metavar="M",
                    help="metres per pixel of a .png/.pgm map")
 
 
@@ -100,9 +146,9 @@ def _load(args) -> Scenario:
 
 def _add_run_args(p: argparse.ArgumentParser) -> None:
     _add_scenario_args(p)
-    p.add_argument("--sensor-range", type=_positive_float("--sensor-range"), metavar="D",
+    p.add_argument("--sensor-range", type=_length("--sensor-range"), metavar="D",
                    help="range d of every ray in metres (default: the scenario's)")
-    p.add_argument("--step", type=_positive_float("--step"), metavar="DELTA",
+    p.add_argument("--step", type=_length("--step"), metavar="DELTA",
                    help="robot length delta in metres; NSPMR's lattice pitch is delta/2 "
                         "(default: the scenario's)")
     p.add_argument("--max-steps", type=_positive_int, metavar="N",

@@ -121,6 +121,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from nspmr.core.errors import OptionError
+from nspmr.core.limits import MAX_CELLS
 from nspmr.core.observation import Observation, Point, SensorConfig
 from .base import Action, Planner
 
@@ -194,6 +196,13 @@ class DStarLite(Planner):
         self.core = (min(c[0] for c in cells), min(c[1] for c in cells),
                      max(c[0] for c in cells), max(c[1] for c in cells))
         self.box = (self.core[0] - 1, self.core[1] - 1, self.core[2] + 1, self.core[3] + 1)
+        # bounded work: a search box of more than MAX_CELLS cells is refused up front
+        # (a tiny cell on a wide world would search for minutes, whatever --max-steps says)
+        n = (self.box[2] - self.box[0] + 1) * (self.box[3] - self.box[1] + 1)
+        if n > MAX_CELLS:
+            raise OptionError(self.name, "cell", f"a cell of {self.size:g} m makes a search box "
+                              f"of {n:,} cells from start to goal, above the limit of "
+                              f"{MAX_CELLS:,} cells; use a larger cell")
         self.visited: set[tuple[int, int]] = set()     # cells the robot has stood in
         self.cut: set[tuple] = set()                   # directed edges found blocked by a ray
         self.goal_cut: set[tuple[int, int]] = set()    # goal cells whose goal ray is blocked

@@ -4,6 +4,12 @@ Every generator returns a :class:`~nspmr.scenario.Scenario` whose start and
 goal lie in free space.  Walls are thin rectangles that overlap at joints, so
 that no two of them meet only at a corner (a zero-width gap that a point
 robot could never pass, since touching counts as a collision).
+
+Every count a generator takes (obstacles, cups, turns, maze cells, rooms,
+moving boxes) is a whole number of at most ``nspmr.core.limits.MAX_GENERATED``
+(``MAX_MOVERS`` for moving boxes), every seed one in [0, 2^64 - 1], and the
+world's bounds stay within the coordinate limit: a generator's work is bounded
+whatever it is asked, and a bad argument raises :class:`InputError` naming it.
 """
 
 from __future__ import annotations
@@ -13,6 +19,9 @@ import random
 
 import shapely
 
+from nspmr.core import checks
+from nspmr.core.errors import InputError, ScenarioError
+from nspmr.core.limits import MAX_COORDINATE, MAX_GENERATED, MAX_MOVERS, MAX_SEED
 from nspmr.world.dynamic import MovingObstacle
 from nspmr.core.observation import Point
 from nspmr.scenarios.spec import Robot, Scenario, validate_placement
@@ -26,8 +35,24 @@ def wall(a: Point, b: Point, thickness: float) -> tuple[Point, ...]:
     return ((x0 - h, y0 - h), (x1 + h, y0 - h), (x1 + h, y1 + h), (x0 - h, y1 + h))
 
 
+def _count(v, generator: str, key: str, lo: int = 1, hi: int = MAX_GENERATED) -> int:
+    return checks.integer(v, generator, key, lo=lo, hi=hi, error=InputError)
+
+
+def _seed(v, generator: str) -> int:
+    return checks.integer(v, generator, "seed", lo=0, hi=MAX_SEED, error=InputError)
+
+
+def _size(v, generator: str, key: str, lo: float = 0.0) -> float:
+    return checks.number(v, generator, key, lo=lo, lo_open=lo == 0.0, hi=MAX_COORDINATE / 100,
+                         unit=" m", error=InputError)
+
+
 def _scenario(name: str, start: Point, goal: Point, obstacles, bounds=None,
               step: float = 0.2, sensor_range: float = 1.0) -> Scenario:
+    if bounds is not None and not all(abs(v) <= MAX_COORDINATE for p in bounds for v in p):
+        raise InputError(name, "bounds", f"the world spans {bounds}; coordinates are limited to "
+                         f"+-{MAX_COORDINATE:g} m")
     s = Scenario(name=name, start=start, goal=goal, obstacles=tuple(tuple(p) for p in obstacles),
                  bounds=bounds, robot=Robot(step=step), sensor_range=sensor_range,
                  source=name)
@@ -43,6 +68,9 @@ def u_cup(width: float = 5.0, depth: float = 8.0, wall_thickness: float = 0.5,
     [gap, gap + width] and y in [-depth/2, depth/2], and the goal is
     ``beyond`` metres past the cup's back wall on the start-goal line.
     """
+    for key, v in (("width", width), ("depth", depth), ("wall_thickness", wall_thickness),
+                   ("gap", gap), ("beyond", beyond), ("margin", margin)):
+        _size(v, "u_cup", key)
     t = wall_thickness
     x0, x1 = gap, gap + width
     y0, y1 = -depth / 2.0, depth / 2.0
@@ -59,6 +87,10 @@ def u_cup(width: float = 5.0, depth: float = 8.0, wall_thickness: float = 0.5,
 def cup_row(n: int = 3, width: float = 3.0, depth: float = 5.0, pitch: float = 7.0,
             wall_thickness: float = 0.4, margin: float = 5.0) -> Scenario:
     """``n`` cups in a row along the start-goal line, each opening towards the start."""
+    _count(n, "cup_row", "n")
+    for key, v in (("width", width), ("depth", depth), ("pitch", pitch),
+                   ("wall_thickness", wall_thickness), ("margin", margin)):
+        _size(v, "cup_row", key)
     t = wall_thickness
     obstacles = []
     for i in range(n):
@@ -75,6 +107,10 @@ def cup_row(n: int = 3, width: float = 3.0, depth: float = 5.0, pitch: float = 7
 def spiral(turns: int = 2, corridor: float = 1.6, wall_thickness: float = 0.3,
            margin: float = 3.0) -> Scenario:
     """A square spiral of walls; the goal sits at its centre, the start outside."""
+    _count(turns, "spiral", "turns", hi=MAX_GENERATED // 4)
+    for key, v in (("corridor", corridor), ("wall_thickness", wall_thickness),
+                   ("margin", margin)):
+        _size(v, "spiral", key)
     g = corridor + wall_thickness
     # inward polyline: E, N, W, S, ... with lengths shrinking by g every two legs
     n_legs = 4 * turns + 1
@@ -109,7 +145,12 @@ def maze(rows: int = 6, cols: int = 6, cell: float = 2.0, wall_thickness: float 
     The start is the centre of the bottom-left cell and the goal the centre of
     the top-right one.
     """
-    rng = random.Random(seed)
+    _count(rows, "maze", "rows")
+    _count(cols, "maze", "cols")
+    _count(rows * cols, "maze", "rows x cols")
+    _size(cell, "maze", "cell")
+    _size(wall_thickness, "maze", "wall_thickness")
+    rng = random.Random(_seed(seed, "maze"))
     # walls between cells: east[(r, c)] is the wall east of (r, c); north likewise
     east = {(r, c): True for r in range(rows) for c in range(cols - 1)}
     north = {(r, c): True for r in range(rows - 1) for c in range(cols)}
@@ -163,7 +204,10 @@ def _regular(cx: float, cy: float, radius: float, n: int, phase: float) -> tuple
 
 def triangles(n: int = 12, size: float = 1.5, extent: float = 20.0, seed: int = 1) -> Scenario:
     """``n`` random triangles (seeded) scattered between start and goal."""
-    rng = random.Random(seed)
+    _count(n, "triangles", "n", lo=0)
+    _size(size, "triangles", "size")
+    _size(extent, "triangles", "extent", lo=3.0)
+    rng = random.Random(_seed(seed, "triangles"))
     start, goal = (0.0, 0.0), (extent, extent)
     obstacles = []
     tries = 0
@@ -191,7 +235,10 @@ def random_polygons(n: int, density: float = 0.08, radius: float = 1.0, seed: in
     The side of the square world is chosen so that obstacles cover about
     ``density`` of it; start and goal sit at opposite corners.
     """
-    rng = random.Random(seed)
+    _count(n, "random_polygons", "n")
+    checks.number(density, "random_polygons", "density", lo=1e-3, hi=0.5, error=InputError)
+    _size(radius, "random_polygons", "radius")
+    rng = random.Random(_seed(seed, "random_polygons"))
     mean_area = 0.6 * math.pi * radius * radius
     side = math.sqrt(n * mean_area / density)
     start, goal = (radius, radius), (side - radius, side - radius)
@@ -255,7 +302,16 @@ def indoor(seed: int = 1, rooms_x: int = 4, rooms_y: int = 3, room: float = 5.0,
     boxes kept clear of the doors.  Start and goal are at random free points
     of two different rooms.
     """
-    rng = random.Random(seed)
+    _count(rooms_x, "indoor", "rooms_x")
+    _count(rooms_y, "indoor", "rooms_y")
+    if rooms_x * rooms_y < 2:
+        raise InputError("indoor", "rooms_x", "needs at least two rooms (start and goal are in "
+                         "different rooms)")
+    _count(rooms_x * rooms_y, "indoor", "rooms_x x rooms_y")
+    _count(furniture, "indoor", "furniture", lo=0, hi=MAX_GENERATED // (rooms_x * rooms_y))
+    _size(room, "indoor", "room", lo=4.0)
+    _size(wall_thickness, "indoor", "wall_thickness")
+    rng = random.Random(_seed(seed, "indoor"))
     t = wall_thickness
     W, H = rooms_x * room, rooms_y * room
     cells = [(i, j) for i in range(rooms_x) for j in range(rooms_y)]
@@ -321,7 +377,8 @@ def indoor(seed: int = 1, rooms_x: int = 4, rooms_y: int = 3, room: float = 5.0,
                  rng.uniform(j * room + 0.5, (j + 1) * room - 0.5))
             if not blocked.covers(shapely.Point(p)):
                 return p
-        raise RuntimeError("no free point in a room")  # pragma: no cover - 0.5 m margins
+        raise ScenarioError(f"indoor-s{seed}", "furniture", f"no free point in room {cell}: "
+                            "its furniture leaves no room for the robot")
 
     a, b = rng.sample(cells, 2)
     return _scenario(f"indoor-s{seed}", free_point(a), free_point(b), obstacles,
@@ -331,7 +388,7 @@ def indoor(seed: int = 1, rooms_x: int = 4, rooms_y: int = 3, room: float = 5.0,
 def trap_world(seed: int) -> Scenario:
     """A seeded trap world: a U-cup, a row of cups, a spiral or a maze, with
     random sizes (each corridor wider than 1.5 m), for worlds nobody tuned for."""
-    rng = random.Random(seed)
+    rng = random.Random(_seed(seed, "traps"))
     kind = rng.choice(["u-cup", "cup-row", "spiral", "maze"])
     if kind == "u-cup":
         s = u_cup(width=rng.uniform(2.5, 6.0), depth=rng.uniform(3.0, 9.0),
@@ -422,11 +479,19 @@ def dynamic_world(seed: int, movers: int = 4, max_speed: float = 3.0) -> Scenari
     Each box gets one of the three motions (bouncing drift, back and forth,
     a waypoint loop) at a speed below ``max_speed`` (the robot's is 10 m/s).
     """
-    rng = random.Random(seed)
+    _count(movers, "dynamic_world", "movers", hi=MAX_MOVERS)
+    checks.number(max_speed, "dynamic_world", "max_speed", lo=0.3, hi=10.0, unit=" m/s",
+                  error=InputError)
+    rng = random.Random(_seed(seed, "dynamic"))
     s = random_polygons(12, density=0.06, seed=seed)
     (bx0, by0), (bx1, by1) = s.bounds
     out = []
+    tries = 0
     while len(out) < movers:
+        tries += 1
+        if tries > 1000 * movers:
+            raise InputError(f"dynamic-s{seed}", "movers", f"found room for only {len(out)} of "
+                             f"{movers} moving boxes")
         w, h = rng.uniform(0.4, 1.2), rng.uniform(0.4, 1.2)
         x, y = rng.uniform(bx0 + 0.5, bx1 - 0.5 - w), rng.uniform(by0 + 0.5, by1 - 0.5 - h)
         poly = _box(x, y, w, h)

@@ -19,7 +19,11 @@ The file format (units in metres)::
     sensor: {rays: 8, range: 1.0}    # optional; rays defaults to each planner's own ring
 
 Every problem is reported as a :class:`ScenarioError` naming the file and the
-key at fault.
+key at fault.  Every number is checked for its type, finiteness and range
+against :mod:`nspmr.core.limits` (coordinates within +-1e6 m, at most 100,000
+rays, a step of at least 1e-6 of the world's size, moving obstacles at most 100
+times faster than the robot, ...); the YAML is read with aliases refused, at
+most 32 levels deep, from a regular file of at most 4 MiB.
 """
 
 from __future__ import annotations
@@ -29,8 +33,10 @@ import os
 from dataclasses import dataclass, field, replace
 from typing import Any
 
-import yaml
-
+from nspmr.core import checks
+from nspmr.core.limits import (MAX_COORDINATE, MAX_MOVERS, MAX_RAYS, MAX_SENSOR_RANGE, MAX_SPEED,
+                               MAX_SPEED_RATIO, MAX_VERTICES, MAX_YAML_BYTES, MIN_LENGTH,
+                               MIN_SPEED, MIN_STEP_FRACTION)
 from nspmr.world import maps
 from nspmr.world.dynamic import DynamicWorld, MovingObstacle
 from nspmr.core.errors import ScenarioError
@@ -41,8 +47,8 @@ from nspmr.world.polygon import PolygonWorld
 
 TOP_KEYS = ("name", "start", "goal", "bounds", "obstacles", "map", "dynamic_obstacles", "robot",
             "sensor", "noise")
-__all__ = ["Scenario", "Robot", "ScenarioError", "parse_scenario", "read_scenario",
-           "scenario_from_dict", "validate_placement"]
+__all__ = ["Scenario", "Robot", "ScenarioError", "check_point", "parse_scenario",
+           "read_scenario", "scenario_from_dict", "validate_placement"]
 
 
 @dataclass(frozen=True)
@@ -81,11 +87,12 @@ class Scenario:
                        sensor_range: float | None = None) -> "Scenario":
         s = self
         if step is not None:
-            _positive(step, s.source or s.name, "step")
-            s = replace(s, robot=replace(s.robot, step=float(step)))
+            step = _length(step, s.source or s.name, "step", MAX_COORDINATE)
+            _check_step(step, s.extent(), s.source or s.name, "step")
+            s = replace(s, robot=replace(s.robot, step=step))
         if sensor_range is not None:
-            _positive(sensor_range, s.source or s.name, "sensor range")
-            s = replace(s, sensor_range=float(sensor_range))
+            s = replace(s, sensor_range=_length(sensor_range, s.source or s.name, "sensor range",
+                                                MAX_SENSOR_RANGE))
         return s
 
     def extent(self) -> tuple[float, float, float, float]:
@@ -120,27 +127,12 @@ class Scenario:
 def read_scenario(path: str | os.PathLike) -> Scenario:
     """A scenario from a YAML file."""
     text = os.fspath(path)
-    if not os.path.exists(text):
-        raise ScenarioError(text, None, "no such file")
-    if os.path.isdir(text):
-        raise ScenarioError(text, None, "is a directory, not a scenario file")
-    try:
-        with open(text, encoding="utf-8") as f:
-            raw = f.read()
-    except (OSError, UnicodeDecodeError) as e:
-        raise ScenarioError(text, None, f"cannot read: {e}") from None
-    return parse_scenario(raw, source=text)
+    return parse_scenario(checks.read_text(text, MAX_YAML_BYTES, "scenario file"), source=text)
 
 
 def parse_scenario(text: str, source: str = "<string>") -> Scenario:
-    try:
-        data = yaml.safe_load(text)
-    except yaml.YAMLError as e:
-        mark = getattr(e, "problem_mark", None)
-        where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark else ""
-        problem = getattr(e, "problem", None) or str(e).splitlines()[0]
-        raise ScenarioError(source, None, f"malformed YAML{where}: {problem}") from None
-    return scenario_from_dict(data, source)
+    """A scenario from YAML text (aliases refused, nesting bounded: see :func:`checks.load_yaml`)."""
+    return scenario_from_dict(checks.load_yaml(text, source), source)
 
 
 def scenario_from_dict(data: Any, source: str = "<dict>") -> Scenario:
@@ -148,7 +140,7 @@ def scenario_from_dict(data: Any, source: str = "<dict>") -> Scenario:
         raise ScenarioError(source, None, "expected a mapping with keys start, goal, obstacles")
     unknown = [k for k in data if k not in TOP_KEYS]
     if unknown:
-        raise ScenarioError(source, str(unknown[0]),
+        raise ScenarioError(source, checks.echo(unknown[0]),
                             "unknown key (allowed: " + ", ".join(TOP_KEYS) + ")")
     for key in ("start", "goal"):
         if key not in data:
@@ -184,23 +176,25 @@ def scenario_from_dict(data: Any, source: str = "<dict>") -> Scenario:
     robot = Robot()
     if data.get("robot") is not None:
         r = _mapping(data["robot"], source, "robot", ("step", "speed"))
-        robot = Robot(step=_positive(r.get("step", robot.step), source, "robot.step"),
-                      speed=_positive(r.get("speed", robot.speed), source, "robot.speed"))
+        robot = Robot(step=_length(r.get("step", robot.step), source, "robot.step",
+                                   MAX_COORDINATE),
+                      speed=checks.number(r.get("speed", robot.speed), source, "robot.speed",
+                                          lo=MIN_SPEED, hi=MAX_SPEED, unit=" m/s"))
     sensor_range, sensor_rays = 1.0, None
     if data.get("sensor") is not None:
         s = _mapping(data["sensor"], source, "sensor", ("rays", "range"))
         sensor_rays = s.get("rays")
-        if sensor_rays is not None and (not isinstance(sensor_rays, int)
-                                        or isinstance(sensor_rays, bool) or sensor_rays < 1):
-            raise ScenarioError(source, "sensor.rays",
-                                f"must be a positive integer, got {sensor_rays!r}")
-        sensor_range = _positive(s.get("range", sensor_range), source, "sensor.range")
-    movers = _movers(data.get("dynamic_obstacles") or [], source, bounds)
+        if sensor_rays is not None:
+            sensor_rays = checks.integer(sensor_rays, source, "sensor.rays", lo=1, hi=MAX_RAYS)
+        sensor_range = _length(s.get("range", sensor_range), source, "sensor.range",
+                               MAX_SENSOR_RANGE)
+    movers = _movers(data.get("dynamic_obstacles") or [], source, bounds, robot.speed)
     noise = parse_noise(data["noise"], source) if data.get("noise") is not None else Noise()
     scen = Scenario(name=name, start=start, goal=goal, obstacles=obstacles, bounds=bounds,
                     robot=robot, sensor_range=sensor_range, sensor_rays=sensor_rays,
                     source=source, grid=grid, map_spec=map_spec, dynamic_obstacles=movers,
                     noise=noise)
+    _check_step(robot.step, scen.extent(), source, "robot.step")
     validate_placement(scen)
     return scen
 
@@ -211,6 +205,7 @@ def validate_placement(scen: Scenario) -> None:
 
     src = scen.source or scen.name
     for key, p in (("start", scen.start), ("goal", scen.goal)):
+        p = _point(p, src, key)          # a point given to the API (e.g. a NaN) is checked here
         if scen.grid is not None and not scen.grid.is_free(p):
             raise ScenarioError(src, key, f"{list(p)} is in or on a blocked cell of the map")
         if scen.bounds is not None:
@@ -229,25 +224,37 @@ def validate_placement(scen: Scenario) -> None:
 
 
 def _number(v: Any, source: str, key: str) -> float:
-    if isinstance(v, bool) or not isinstance(v, (int, float)):
-        raise ScenarioError(source, key, f"expected a number, got {v!r}")
-    f = float(v)
-    if not math.isfinite(f):
-        raise ScenarioError(source, key, f"must be finite, got {v!r}")
-    return f
+    return checks.number(v, source, key)
 
 
 def _positive(v: Any, source: str, key: str) -> float:
-    f = _number(v, source, key)
-    if f <= 0:
-        raise ScenarioError(source, key, f"must be positive, got {v!r}")
-    return f
+    return checks.number(v, source, key, lo=0.0, lo_open=True)
+
+
+def _length(v: Any, source: str, key: str, hi: float) -> float:
+    """A length in metres: a step, a range, a resolution (at least MIN_LENGTH)."""
+    return checks.number(v, source, key, lo=MIN_LENGTH, hi=hi, unit=" m")
+
+
+def _check_step(step: float, extent, source: str, key: str) -> None:
+    """A step of at least MIN_STEP_FRACTION of the world's size (the larger side of its extent)."""
+    x0, y0, x1, y1 = extent
+    size = max(x1 - x0, y1 - y0)
+    if step < MIN_STEP_FRACTION * size:
+        raise ScenarioError(source, key, f"{step:g} m is below {MIN_STEP_FRACTION:g} of the "
+                            f"world's size {size:g} m (at least {MIN_STEP_FRACTION * size:g} m)")
+
+
+def check_point(v: Any, source: str, key: str) -> Point:
+    """A point [x, y] of two finite numbers within +-MAX_COORDINATE, else ScenarioError."""
+    return _point(v, source, key)
 
 
 def _point(v: Any, source: str, key: str) -> Point:
     if not isinstance(v, (list, tuple)) or len(v) != 2:
-        raise ScenarioError(source, key, f"expected a point [x, y], got {v!r}")
-    return (_number(v[0], source, key), _number(v[1], source, key))
+        raise ScenarioError(source, key, f"expected a point [x, y], got {checks.echo(v)}")
+    return (checks.number(v[0], source, key, lo=-MAX_COORDINATE, hi=MAX_COORDINATE, unit=" m"),
+            checks.number(v[1], source, key, lo=-MAX_COORDINATE, hi=MAX_COORDINATE, unit=" m"))
 
 
 def _mapping(v: Any, source: str, key: str, allowed: tuple[str, ...]) -> dict:
@@ -255,7 +262,7 @@ def _mapping(v: Any, source: str, key: str, allowed: tuple[str, ...]) -> dict:
         raise ScenarioError(source, key, "expected a mapping")
     for k in v:
         if k not in allowed:
-            raise ScenarioError(source, f"{key}.{k}",
+            raise ScenarioError(source, f"{key}.{checks.echo(k)}",
                                 "unknown key (allowed: " + ", ".join(allowed) + ")")
     return v
 
@@ -267,7 +274,8 @@ def _map(v: Any, source: str) -> tuple[GridMap, dict]:
         raise ScenarioError(source, "map", "expected a file name, or {file: ..., resolution: ...}")
     for k in spec:
         if k not in ("file", "resolution", "origin"):
-            raise ScenarioError(source, f"map.{k}", "unknown key (allowed: file, resolution, origin)")
+            raise ScenarioError(source, f"map.{checks.echo(k)}",
+                                "unknown key (allowed: file, resolution, origin)")
     path = spec["file"]
     if not os.path.isabs(path) and source and os.path.exists(source):
         path = os.path.join(os.path.dirname(os.path.abspath(source)), path)
@@ -280,8 +288,8 @@ def _map(v: Any, source: str) -> tuple[GridMap, dict]:
         if "resolution" not in spec:
             raise ScenarioError(source, "map.resolution", "an image map needs a resolution")
         origin = _point(spec.get("origin", [0, 0]), source, "map.origin")
-        grid = maps.load_image_map(path, _positive(spec["resolution"], source, "map.resolution"),
-                                   origin)
+        grid = maps.load_image_map(path, _length(spec["resolution"], source, "map.resolution",
+                                                 MAX_COORDINATE), origin)
     else:
         raise ScenarioError(source, "map", f"unknown map type {ext or '(none)'} "
                             "(.map, .yaml, .png or .pgm)")
@@ -291,16 +299,26 @@ def _map(v: Any, source: str) -> tuple[GridMap, dict]:
 MOVER_KEYS = ("polygon", "velocity", "bounce", "period", "waypoints", "speed")
 
 
-def _movers(v: Any, source: str, bounds) -> tuple[MovingObstacle, ...]:
+def _movers(v: Any, source: str, bounds, robot_speed: float) -> tuple[MovingObstacle, ...]:
     if not isinstance(v, (list, tuple)):
         raise ScenarioError(source, "dynamic_obstacles", "expected a list of moving obstacles")
+    if len(v) > MAX_MOVERS:
+        raise ScenarioError(source, "dynamic_obstacles", f"{len(v):,} moving obstacles is above "
+                            f"the limit of {MAX_MOVERS:,}")
+
+    def check_speed(speed: float, key: str) -> None:
+        # the swept collision check's work grows with this ratio (see nspmr.core.limits)
+        if speed > MAX_SPEED_RATIO * robot_speed:
+            raise ScenarioError(source, key, f"{speed:g} m/s is more than {MAX_SPEED_RATIO:g} "
+                                f"times the robot's speed (robot.speed: {robot_speed:g} m/s)")
+
     out = []
     for i, m in enumerate(v):
         key = f"dynamic_obstacles[{i}]"
         m = _mapping(m, source, key, MOVER_KEYS)
         if "polygon" not in m:
             raise ScenarioError(source, f"{key}.polygon", "missing required key")
-        poly = _obstacles([m["polygon"]], source)[0]
+        poly = _polygon(m["polygon"], source, f"{key}.polygon")
         has_v, has_w = "velocity" in m, "waypoints" in m
         if not has_v and not has_w:
             raise ScenarioError(source, key, "no motion: give velocity (with bounce or period) "
@@ -308,9 +326,10 @@ def _movers(v: Any, source: str, bounds) -> tuple[MovingObstacle, ...]:
         if has_v and has_w:
             raise ScenarioError(source, key, "give either velocity or waypoints, not both")
         if has_v:
-            vel = _point(m["velocity"], source, f"{key}.velocity")
+            vel = _velocity(m["velocity"], source, f"{key}.velocity")
             if vel == (0.0, 0.0):
                 raise ScenarioError(source, f"{key}.velocity", "no motion: the velocity is zero")
+            check_speed(math.hypot(*vel), f"{key}.velocity")
             if "speed" in m:
                 raise ScenarioError(source, f"{key}.speed", "speed goes with waypoints")
             bounce = m.get("bounce", False)
@@ -327,12 +346,18 @@ def _movers(v: Any, source: str, bounds) -> tuple[MovingObstacle, ...]:
             wps = m["waypoints"]
             if not isinstance(wps, (list, tuple)) or len(wps) < 2:
                 raise ScenarioError(source, f"{key}.waypoints", "needs at least two points")
+            if len(wps) > MAX_VERTICES:
+                raise ScenarioError(source, f"{key}.waypoints", f"{len(wps):,} points is above "
+                                    f"the limit of {MAX_VERTICES:,}")
             pts = tuple(_point(p, source, f"{key}.waypoints[{j}]") for j, p in enumerate(wps))
+            if len(set(pts)) < 2:
+                raise ScenarioError(source, f"{key}.waypoints", "no motion: the waypoints are "
+                                    f"all one point {list(pts[0])}")
             if "speed" not in m:
                 raise ScenarioError(source, f"{key}.speed", "waypoints need a speed")
-            speed = _number(m["speed"], source, f"{key}.speed")
-            if speed <= 0:
-                raise ScenarioError(source, f"{key}.speed", f"must be positive, got {speed!r}")
+            speed = checks.number(m["speed"], source, f"{key}.speed", lo=0.0, lo_open=True,
+                                  hi=MAX_SPEED, unit=" m/s")
+            check_speed(speed, f"{key}.speed")
             for k in ("bounce", "period"):
                 if k in m:
                     raise ScenarioError(source, f"{key}.{k}", f"{k} goes with velocity")
@@ -354,26 +379,42 @@ def _mover_dict(m: MovingObstacle) -> dict:
     return d
 
 
+def _velocity(v: Any, source: str, key: str) -> Point:
+    if not isinstance(v, (list, tuple)) or len(v) != 2:
+        raise ScenarioError(source, key, f"expected [vx, vy], got {checks.echo(v)}")
+    return (checks.number(v[0], source, key, lo=-MAX_SPEED, hi=MAX_SPEED, unit=" m/s"),
+            checks.number(v[1], source, key, lo=-MAX_SPEED, hi=MAX_SPEED, unit=" m/s"))
+
+
 def _obstacles(v: Any, source: str) -> tuple[tuple[Point, ...], ...]:
+    if not isinstance(v, (list, tuple)):
+        raise ScenarioError(source, "obstacles", "expected a list of polygons")
+    total = sum(len(p) for p in v if isinstance(p, (list, tuple)))
+    if total > MAX_VERTICES:
+        raise ScenarioError(source, "obstacles", f"{total:,} vertices is above the limit of "
+                            f"{MAX_VERTICES:,}")
+    return tuple(_polygon(poly, source, f"obstacles[{i}]") for i, poly in enumerate(v))
+
+
+def _polygon(poly: Any, source: str, key: str) -> tuple[Point, ...]:
     import shapely
     from shapely.validation import explain_validity
 
-    if not isinstance(v, (list, tuple)):
-        raise ScenarioError(source, "obstacles", "expected a list of polygons")
-    out = []
-    for i, poly in enumerate(v):
-        key = f"obstacles[{i}]"
-        if not isinstance(poly, (list, tuple)):
-            raise ScenarioError(source, key, "expected a list of [x, y] vertices")
-        pts = [_point(p, source, f"{key}[{j}]") for j, p in enumerate(poly)]
-        if len(pts) > 1 and pts[0] == pts[-1]:
-            pts = pts[:-1]  # an explicitly closed ring
-        if len(pts) < 3:
-            raise ScenarioError(source, key, f"a polygon needs at least 3 vertices, got {len(pts)}")
-        shape = shapely.Polygon(pts)
-        if not shape.is_valid:
-            raise ScenarioError(source, key, "not a simple polygon: " + explain_validity(shape))
-        if shape.area <= 0:
-            raise ScenarioError(source, key, "polygon has zero area")
-        out.append(tuple(pts))
-    return tuple(out)
+    if not isinstance(poly, (list, tuple)):
+        raise ScenarioError(source, key, "expected a list of [x, y] vertices, got "
+                            + checks.echo(poly))
+    if len(poly) > MAX_VERTICES:
+        raise ScenarioError(source, key, f"{len(poly):,} vertices is above the limit of "
+                            f"{MAX_VERTICES:,}")
+    pts = [_point(p, source, f"{key}[{j}]") for j, p in enumerate(poly)]
+    if len(pts) > 1 and pts[0] == pts[-1]:
+        pts = pts[:-1]  # an explicitly closed ring
+    if len(pts) < 3:
+        raise ScenarioError(source, key, f"a polygon needs at least 3 vertices, got {len(pts)}")
+    shape = shapely.Polygon(pts)
+    if not shape.is_valid:
+        raise ScenarioError(source, key, "not a simple polygon: "
+                            + checks.cut(explain_validity(shape)))
+    if shape.area <= 0:
+        raise ScenarioError(source, key, "polygon has zero area")
+    return tuple(pts)

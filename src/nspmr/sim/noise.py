@@ -21,7 +21,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from nspmr.core import checks
 from nspmr.core.errors import ScenarioError
+from nspmr.core.limits import MAX_HEADING_SIGMA, MAX_SCALE_SIGMA, MAX_SEED, MAX_SENSOR_RANGE
 
 NOISE_KEYS = ("range_sigma", "dropout", "heading_sigma", "scale_sigma", "seed")
 
@@ -54,39 +56,42 @@ class Noise:
         return ",".join(parts) or "none"
 
 
+#: the range of each noise level (see nspmr.core.limits)
+_LEVEL_RANGE = {"range_sigma": MAX_SENSOR_RANGE, "dropout": 1.0,
+                "heading_sigma": MAX_HEADING_SIGMA, "scale_sigma": MAX_SCALE_SIGMA}
+
+
 def parse_noise(data, source: str, key: str = "noise") -> Noise:
-    """A ``noise`` mapping (scenario file) or ``k=v,k=v`` string (command line)."""
+    """A ``noise`` mapping (scenario file) or ``k=v,k=v`` string (command line).
+
+    Every level is a finite number in [0, its limit] (``dropout`` a probability,
+    ``heading_sigma`` at most 180 degrees, ``scale_sigma`` at most 1), and the
+    seed a whole number in [0, 2^64 - 1]; the message names ``KEY.LEVEL``
+    (``noise.seed``, ``--noise.seed``).
+    """
     if isinstance(data, str):
-        items = {}
+        items: dict = {}
         for part in filter(None, (p.strip() for p in data.split(","))):
             k, sep, v = part.partition("=")
+            k = k.strip()
             if not sep:
-                raise ScenarioError(source, key, f"expected KEY=VALUE, got {part!r}")
+                raise ScenarioError(source, key, f"expected KEY=VALUE, got {checks.echo(part)}")
             try:
-                items[k.strip()] = float(v) if k.strip() != "seed" else int(v)
+                items[k] = int(v) if k == "seed" else float(v)
             except ValueError:
-                raise ScenarioError(source, f"{key}.{k.strip()}", f"not a number: {v!r}") from None
+                what = "a whole number" if k == "seed" else "a number"
+                raise ScenarioError(source, f"{key}.{checks.cut(k, 40)}",
+                                    f"expected {what}, got {checks.echo(v.strip())}") from None
         data = items
     if not isinstance(data, dict):
         raise ScenarioError(source, key, "expected a mapping of " + ", ".join(NOISE_KEYS))
     for k in data:
         if k not in NOISE_KEYS:
-            raise ScenarioError(source, f"{key}.{k}", "unknown key (allowed: "
+            raise ScenarioError(source, f"{key}.{checks.echo(k)}", "unknown key (allowed: "
                                 + ", ".join(NOISE_KEYS) + ")")
-    out = {}
-    for k in NOISE_KEYS[:4]:
-        v = data.get(k, 0.0)
-        if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
-            raise ScenarioError(source, f"{key}.{k}", f"expected a number, got {v!r}")
-        if v < 0:
-            raise ScenarioError(source, f"{key}.{k}", f"must not be negative, got {v!r}")
-        out[k] = float(v)
-    if out["dropout"] > 1:
-        raise ScenarioError(source, f"{key}.dropout", f"a probability must lie in [0, 1], "
-                            f"got {out['dropout']!r}")
-    seed = data.get("seed", 0)
-    if isinstance(seed, bool) or not isinstance(seed, int):
-        raise ScenarioError(source, f"{key}.seed", f"expected a whole number, got {seed!r}")
+    out = {k: checks.number(data.get(k, 0.0), source, f"{key}.{k}", lo=0.0, hi=hi)
+           for k, hi in _LEVEL_RANGE.items()}
+    seed = checks.integer(data.get("seed", 0), source, f"{key}.seed", lo=0, hi=MAX_SEED)
     return Noise(seed=seed, **out)
 
 

@@ -18,7 +18,10 @@ move.  The swept test splits the move into short pieces (no obstacle moves
 more than ``resolution`` in one) and, in each piece, tests the robot's path
 relative to the obstacle, which is a straight segment when both move
 straight: so a piece is checked exactly, and only the corners of a bounce or
-of a waypoint turn are approximated.
+of a waypoint turn are approximated.  The work of one check is bounded: at
+most ``nspmr.core.limits.MAX_SWEPT_TESTS`` (piece, obstacle) tests, so pieces
+grow longer than ``resolution`` only for obstacles far faster than the robot
+(which scenario files refuse) or for very long waits.
 """
 
 from __future__ import annotations
@@ -28,6 +31,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from nspmr.core.limits import MAX_SWEPT_TESTS
 from nspmr.world import _kernels
 from nspmr.core.observation import Point
 from nspmr.world.polygon import World, polygon_edges
@@ -138,7 +142,12 @@ class DynamicWorld:
             return None
         span = max(t_end - t, 0.0)
         fastest = max(m.max_speed for m in self.movers)
-        pieces = max(1, int(math.ceil(fastest * span / self.resolution)))
+        travel = fastest * span / self.resolution
+        # bounded work whatever the speeds and the wait: at most MAX_SWEPT_TESTS segment
+        # tests (pieces x movers); a longer piece is still exact while the obstacles move
+        # straight, only a turn inside it is cut short
+        cap = max(1, MAX_SWEPT_TESTS // len(self.movers))
+        pieces = max(1, int(math.ceil(travel))) if travel < cap else cap
         for k in range(pieces):
             s0, s1 = k / pieces, (k + 1) / pieces
             ta, tb = t + s0 * span, t + s1 * span

@@ -21,22 +21,31 @@ import numpy as np
 
 from nspmr.world.grid import GridMap
 from nspmr.core.observation import Point
+from nspmr.core import checks
 from nspmr.core.errors import ScenarioError
+from nspmr.core.limits import MAX_CELLS, MAX_COORDINATE, MAX_FILE_BYTES, MAX_YAML_BYTES, MIN_LENGTH
 
 MOVINGAI_FREE = set(".GS")
 MOVINGAI_BLOCKED = set("@OTW")
+_FREE_CODES = np.frombuffer("".join(sorted(MOVINGAI_FREE)).encode(), dtype=np.uint8)
+_BLOCKED_CODES = np.frombuffer("".join(sorted(MOVINGAI_BLOCKED)).encode(), dtype=np.uint8)
 
 
 def _read_text(path: str) -> str:
-    if not os.path.exists(path):
-        raise ScenarioError(path, None, "no such file")
-    if os.path.isdir(path):
-        raise ScenarioError(path, None, "is a directory, not a map file")
-    try:
-        with open(path, encoding="ascii") as f:
-            return f.read()
-    except (OSError, UnicodeDecodeError) as e:
-        raise ScenarioError(path, None, f"cannot read as text: {e}") from None
+    return checks.read_text(path, MAX_FILE_BYTES, "map file", encoding="ascii")
+
+
+def _extent(path: str, key: str, resolution: float, origin: Point, rows: int, cols: int) -> None:
+    """A grid's corners must lie within +-MAX_COORDINATE (and it within MAX_CELLS)."""
+    if rows * cols > MAX_CELLS:
+        raise ScenarioError(path, key, f"{cols:,} x {rows:,} cells is above the limit of "
+                            f"{MAX_CELLS:,} cells")
+    far = (origin[0] + cols * resolution, origin[1] + rows * resolution)
+    for v in (*origin, *far):
+        if not abs(v) <= MAX_COORDINATE:
+            raise ScenarioError(path, key, f"the map spans ({origin[0]:g}, {origin[1]:g}) to "
+                                f"({far[0]:g}, {far[1]:g}); coordinates are limited to "
+                                f"+-{MAX_COORDINATE:g} m")
 
 
 def load_movingai_map(path: str) -> GridMap:
@@ -47,8 +56,8 @@ def load_movingai_map(path: str) -> GridMap:
     while k < len(lines) and lines[k].strip() != "map":
         parts = lines[k].split()
         if len(parts) != 2:
-            raise ScenarioError(path, f"line {k + 1}",
-                                f"expected a header line 'key value' or 'map', got {lines[k]!r}")
+            raise ScenarioError(path, f"line {k + 1}", "expected a header line 'key value' or "
+                                f"'map', got {checks.echo(lines[k])}")
         header[parts[0]] = parts[1]
         k += 1
     if k == len(lines):
@@ -56,9 +65,14 @@ def load_movingai_map(path: str) -> GridMap:
     for key in ("height", "width"):
         if key not in header:
             raise ScenarioError(path, key, "missing from the header")
-        if not header[key].isdigit() or int(header[key]) < 1:
-            raise ScenarioError(path, key, f"must be a positive integer, got {header[key]!r}")
+        v = header[key]
+        if not (v.isascii() and v.isdigit()) or len(v) > 9 or int(v) < 1:
+            raise ScenarioError(path, key, f"must be a positive integer of at most 9 digits, "
+                                f"got {checks.echo(v)}")
     h, w = int(header["height"]), int(header["width"])
+    if h * w > MAX_CELLS:
+        raise ScenarioError(path, "height", f"{w:,} x {h:,} cells is above the limit of "
+                            f"{MAX_CELLS:,} cells")
     rows = lines[k + 1:]
     while rows and rows[-1].strip() == "":
         rows.pop()
@@ -67,19 +81,18 @@ def load_movingai_map(path: str) -> GridMap:
                             f"but there are {len(rows)} rows")
     if len(rows) > h:
         raise ScenarioError(path, "height", f"the header says {h}, but there are {len(rows)} rows")
-    blocked = np.zeros((h, w), dtype=bool)
     for y, row in enumerate(rows):
-        row = row.rstrip("\r")
         if len(row) != w:
             raise ScenarioError(path, f"row {y}", f"has {len(row)} cells, the header says "
                                 f"width {w}")
-        for x, ch in enumerate(row):
-            if ch in MOVINGAI_BLOCKED:
-                blocked[h - 1 - y, x] = True
-            elif ch not in MOVINGAI_FREE:
-                raise ScenarioError(path, f"row {y}, column {x}",
-                                    f"unknown cell character {ch!r} (free: . G S; "
-                                    "blocked: @ O T W)")
+    cells = np.frombuffer("".join(rows).encode("ascii"), dtype=np.uint8).reshape(h, w)
+    known = np.isin(cells, _FREE_CODES) | np.isin(cells, _BLOCKED_CODES)
+    if not known.all():
+        y, x = (int(i) for i in np.argwhere(~known)[0])
+        raise ScenarioError(path, f"row {y}, column {x}",
+                            f"unknown cell character {chr(cells[y, x])!r} (free: . G S; "
+                            "blocked: @ O T W)")
+    blocked = np.flipud(np.isin(cells, _BLOCKED_CODES)).copy()
     return GridMap(blocked, 1.0, (0.0, 0.0), os.path.basename(path))
 
 
@@ -124,6 +137,15 @@ def load_movingai_scen(path: str, grid: GridMap | None = None) -> list[ScenRow]:
         r = ScenRow(n, bucket, parts[1], w, h, (sx, sy), (gx, gy), opt)
         if grid is not None:
             rows, cols = grid.shape
+            # the row must be about this map: same name, same size (else its cells mean
+            # something else)
+            named = parts[1].replace("\\", "/").rsplit("/", 1)[-1]
+            if grid.name and named != grid.name:
+                raise ScenarioError(path, where, f"is for map {checks.echo(parts[1])}, not "
+                                    f"{grid.name!r}")
+            if (w, h) != (cols, rows):
+                raise ScenarioError(path, where, f"gives the map's size as {w:,}x{h:,}, but "
+                                    f"{grid.name or 'the map'} is {cols}x{rows}")
             for name, (x, y) in (("start", r.start), ("goal", r.goal)):
                 if not (0 <= x < cols and 0 <= y < rows):
                     raise ScenarioError(path, where, f"{name} ({x}, {y}) is outside the "
@@ -136,11 +158,7 @@ def load_movingai_scen(path: str, grid: GridMap | None = None) -> list[ScenRow]:
 
 def _read_pgm(path: str) -> np.ndarray:
     """A PGM image (P5 binary or P2 ASCII) as a (rows, cols) float array in [0, 1]."""
-    try:
-        with open(path, "rb") as f:
-            data = f.read()
-    except OSError as e:
-        raise ScenarioError(path, None, f"cannot read: {e.strerror}") from None
+    data = checks.read_bytes(path, MAX_FILE_BYTES, "PGM image")
     tokens: list[bytes] = []
     pos = 0
     # header: magic, width, height, maxval, with # comments
@@ -157,57 +175,92 @@ def _read_pgm(path: str) -> np.ndarray:
         tokens.append(data[start:pos])
     if len(tokens) < 4 or tokens[0] not in (b"P5", b"P2"):
         raise ScenarioError(path, None, "not a PGM image (P5 or P2)")
-    try:
-        w, h, maxval = int(tokens[1]), int(tokens[2]), int(tokens[3])
-    except ValueError:
-        raise ScenarioError(path, None, "malformed PGM header") from None
+    if not all(t.isdigit() and len(t) <= 9 for t in tokens[1:4]):
+        raise ScenarioError(path, None, "malformed PGM header: width, height and maxval must be "
+                            f"whole numbers, got {checks.echo(b' '.join(tokens[1:4]))}")
+    w, h, maxval = int(tokens[1]), int(tokens[2]), int(tokens[3])
     if w < 1 or h < 1 or not 0 < maxval < 65536:
         raise ScenarioError(path, None, f"bad PGM size {w}x{h} or maxval {maxval}")
+    if w * h > MAX_CELLS:
+        raise ScenarioError(path, None, f"{w:,} x {h:,} pixels is above the limit of "
+                            f"{MAX_CELLS:,} cells")
+    count = w * h
     if tokens[0] == b"P5":
         pos += 1
         dtype = np.uint8 if maxval < 256 else np.dtype(">u2")
-        count = w * h
         raw = np.frombuffer(data[pos:pos + count * np.dtype(dtype).itemsize], dtype=dtype)
         if raw.size != count:
             raise ScenarioError(path, None, f"truncated: {raw.size} of {count} pixels")
         img = raw.reshape(h, w).astype(float)
     else:
         vals = data[pos:].split()
-        if len(vals) < w * h:
-            raise ScenarioError(path, None, f"truncated: {len(vals)} of {w * h} pixels")
-        img = np.array([int(v) for v in vals[:w * h]], dtype=float).reshape(h, w)
+        if len(vals) < count:
+            raise ScenarioError(path, None, f"truncated: {len(vals)} of {count} pixels")
+        for k, v in enumerate(vals[:count]):
+            if not v.isdigit() or len(v) > 5:
+                raise ScenarioError(path, f"pixel {k} (row {k // w}, column {k % w})",
+                                    f"not a whole number in [0, {maxval}]: {checks.echo(v)}")
+        img = np.array([int(v) for v in vals[:count]], dtype=float).reshape(h, w)
+    if img.max() > maxval:
+        k = int(np.argmax(img.ravel() > maxval))
+        raise ScenarioError(path, f"pixel {k} (row {k // w}, column {k % w})",
+                            f"value {int(img.ravel()[k])} is above the header's maxval {maxval}")
     return img / maxval
 
 
 def read_image(path: str) -> np.ndarray:
     """A PGM or PNG image as a (rows, cols) grey level in [0, 1], row 0 at the top."""
-    if not os.path.exists(path):
-        raise ScenarioError(path, None, "no such image file")
     ext = os.path.splitext(path)[1].lower()
     if ext == ".pgm":
         return _read_pgm(path)
     if ext == ".png":
-        import matplotlib.image as mpimg
-
-        try:
-            img = mpimg.imread(path)
-        except Exception as e:  # noqa: BLE001 - any decoder error is a bad file
-            raise ScenarioError(path, None, f"cannot decode PNG: {e}") from None
-        img = np.asarray(img, dtype=float)
-        if img.ndim == 3:
-            img = img[..., :3].mean(axis=2)
-        if img.max() > 1.0:
-            img = img / 255.0
-        return img
+        return _read_png(path)
+    if not os.path.exists(path):
+        raise ScenarioError(path, None, "no such image file")
     raise ScenarioError(path, None, f"unsupported image type {ext or '(none)'} (use .pgm or .png)")
+
+
+def _read_png(path: str) -> np.ndarray:
+    import io
+    import struct
+    import zlib
+
+    import matplotlib.image as mpimg
+    from PIL import Image
+
+    data = checks.read_bytes(path, MAX_FILE_BYTES, "PNG image")
+    # what a corrupt or hostile PNG makes Pillow raise
+    broken = (OSError, SyntaxError, ValueError, EOFError, struct.error, zlib.error,
+              Image.DecompressionBombError)
+    try:
+        with Image.open(io.BytesIO(data)) as im:      # reads the header only
+            w, h = im.size
+    except broken as e:
+        raise ScenarioError(path, None, f"cannot decode PNG: {checks.cut(str(e))}") from None
+    if w * h > MAX_CELLS:
+        raise ScenarioError(path, None, f"{w:,} x {h:,} pixels is above the limit of "
+                            f"{MAX_CELLS:,} cells")
+    try:
+        img = mpimg.imread(io.BytesIO(data), format="png")
+    except broken as e:
+        raise ScenarioError(path, None, f"cannot decode PNG: {checks.cut(str(e))}") from None
+    img = np.asarray(img, dtype=float)
+    if img.ndim == 3:
+        img = img[..., :3].mean(axis=2)
+    if img.max() > 1.0:
+        img = img / 255.0
+    return img
 
 
 def load_image_map(path: str, resolution: float, origin: Point = (0.0, 0.0),
                    threshold: float = 0.5) -> GridMap:
     """A plain image: pixels darker than ``threshold`` (0 black .. 1 white) are blocked."""
-    if not (isinstance(resolution, (int, float)) and math.isfinite(resolution) and resolution > 0):
-        raise ScenarioError(path, "resolution", f"must be a positive number, got {resolution!r}")
+    resolution = checks.number(resolution, path, "resolution", lo=MIN_LENGTH,
+                               hi=MAX_COORDINATE, unit=" m per pixel")
+    origin = (checks.number(origin[0], path, "origin", lo=-MAX_COORDINATE, hi=MAX_COORDINATE),
+              checks.number(origin[1], path, "origin", lo=-MAX_COORDINATE, hi=MAX_COORDINATE))
     img = read_image(path)
+    _extent(path, "resolution", resolution, origin, *img.shape)
     return GridMap(np.flipud(img < threshold).copy(), float(resolution),
                    (float(origin[0]), float(origin[1])), os.path.basename(path))
 
@@ -220,12 +273,7 @@ def load_ros_map(path: str) -> GridMap:
     p < free_thresh, and unknown otherwise.  Unknown cells are treated as
     blocked (a robot may not plan through what the map never saw).
     """
-    import yaml
-
-    try:
-        data = yaml.safe_load(_read_text(path))
-    except yaml.YAMLError as e:
-        raise ScenarioError(path, None, f"malformed YAML: {str(e).splitlines()[0]}") from None
+    data = checks.load_yaml(checks.read_text(path, MAX_YAML_BYTES, "ROS map YAML file"), path)
     if not isinstance(data, dict):
         raise ScenarioError(path, None, "expected a map_server mapping")
     for key in ("image", "resolution", "origin", "occupied_thresh", "free_thresh"):
@@ -239,27 +287,24 @@ def load_ros_map(path: str) -> GridMap:
         raise ScenarioError(path, "image", f"image file {image_path} does not exist")
 
     def number(key, lo=-math.inf, hi=math.inf):
-        v = data[key]
-        if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v) \
-                or not lo <= v <= hi:
-            raise ScenarioError(path, key, f"expected a number in [{lo}, {hi}], got {v!r}")
-        return float(v)
+        return checks.number(data[key], path, key, lo=lo, hi=hi)
 
-    res = number("resolution", 1e-9)
+    res = number("resolution", MIN_LENGTH, MAX_COORDINATE)
     occ_t, free_t = number("occupied_thresh", 0, 1), number("free_thresh", 0, 1)
     if free_t > occ_t:
         raise ScenarioError(path, "free_thresh", "must not exceed occupied_thresh")
     origin = data["origin"]
-    if not isinstance(origin, (list, tuple)) or len(origin) != 3 or not all(
-            isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
-            for v in origin):
-        raise ScenarioError(path, "origin", "expected [x, y, yaw]")
+    if not isinstance(origin, (list, tuple)) or len(origin) != 3:
+        raise ScenarioError(path, "origin", f"expected [x, y, yaw], got {checks.echo(origin)}")
+    origin = [checks.number(v, path, f"origin[{i}]", lo=-MAX_COORDINATE, hi=MAX_COORDINATE)
+              for i, v in enumerate(origin)]
     if origin[2] != 0:
         raise ScenarioError(path, "origin", "a rotated map (yaw != 0) is not supported")
     negate = data.get("negate", 0)
-    if negate not in (0, 1):
-        raise ScenarioError(path, "negate", f"must be 0 or 1, got {negate!r}")
+    if not checks._is_number(negate) or negate not in (0, 1):
+        raise ScenarioError(path, "negate", f"must be 0 or 1, got {checks.echo(negate)}")
     img = read_image(image_path)
+    _extent(path, "resolution", res, (origin[0], origin[1]), *img.shape)
     p = img if negate else 1.0 - img
     blocked = ~(p < free_t)          # occupied and unknown cells are blocked
     return GridMap(np.flipud(blocked).copy(), res, (float(origin[0]), float(origin[1])),
