@@ -8,9 +8,11 @@ and the limit it broke (the limits themselves are in :mod:`nspmr.core.limits`).
 
 from __future__ import annotations
 
+import functools
 import math
 import numbers
 import os
+import re
 import reprlib
 import stat
 from typing import Any
@@ -140,6 +142,50 @@ def read_text(path: str, max_bytes: int, what: str = "file", encoding: str = "ut
                     f"({data[e.start:e.start + 1]!r})") from None
 
 
+@functools.cache
+def _yaml_loader():
+    """The loader class of :func:`load_yaml` and the exception it raises (built once)."""
+    import yaml
+
+    class Refused(yaml.MarkedYAMLError):
+        key = ""             # where in the document (sensor.rays, start[0], ...)
+
+    class Loader(yaml.SafeLoader):
+        path: list[str]      # the keys from the root to the node being composed
+
+        def compose_node(self, parent, index):
+            if parent is None:
+                self.path = []
+            elif isinstance(index, int):
+                self.path.append(f"[{index}]")
+            elif isinstance(index, yaml.ScalarNode):
+                self.path.append(("." if self.path else "") + cut(index.value, 30))
+            else:
+                self.path.append(".?")
+            try:
+                refused = None
+                if self.check_event(yaml.AliasEvent):
+                    refused = Refused(problem=f"YAML aliases (*{cut(self.peek_event().anchor, 30)})"
+                                      " are not supported", problem_mark=self.peek_event().start_mark)
+                elif len(self.path) > MAX_YAML_DEPTH:
+                    refused = Refused(problem=f"nested more than {MAX_YAML_DEPTH} levels deep",
+                                      problem_mark=self.peek_event().start_mark)
+                if refused is not None:
+                    refused.key = "".join(self.path)
+                    raise refused
+                return super().compose_node(parent, index)
+            finally:
+                if parent is not None:
+                    self.path.pop()
+
+    # YAML 1.1 reads 1e300 and 1e-6 (no dot) as text; read them as the numbers they are
+    # (YAML 1.2 does), so that a step of 1e-6 is a number and is checked as one
+    Loader.add_implicit_resolver("tag:yaml.org,2002:float",
+                                 re.compile(r"^[-+]?[0-9][0-9_]*[eE][-+]?[0-9]+$"),
+                                 list("-+0123456789"))
+    return Loader, Refused
+
+
 def load_yaml(text: str, source: str, error: type[InputError] = ScenarioError) -> Any:
     """Safe YAML with aliases refused and nesting bounded by :data:`MAX_YAML_DEPTH`.
 
@@ -147,36 +193,17 @@ def load_yaml(text: str, source: str, error: type[InputError] = ScenarioError) -
     laughs" document of a few hundred bytes cannot become a value of 10^9
     leaves; a scenario never needs one.
     """
-    import yaml
-
-    class Refused(yaml.MarkedYAMLError):
-        pass
-
-    class Loader(yaml.SafeLoader):
-        depth = 0
-
-        def compose_node(self, parent, index):
-            if self.check_event(yaml.AliasEvent):
-                event = self.peek_event()
-                raise Refused(problem=f"YAML aliases (*{cut(event.anchor, 30)}) are not "
-                              "supported", problem_mark=event.start_mark)
-            self.depth += 1
-            try:
-                if self.depth > MAX_YAML_DEPTH:
-                    raise Refused(problem=f"nested more than {MAX_YAML_DEPTH} levels deep",
-                                  problem_mark=self.peek_event().start_mark)
-                return super().compose_node(parent, index)
-            finally:
-                self.depth -= 1
-
-    loader = Loader(text)
+    Loader, Refused = _yaml_loader()
+    loader = None
     try:
+        loader = Loader(text)        # the reader refuses control characters here already
         return loader.get_single_data()
     except Refused as e:
         mark = e.problem_mark
-        raise error(source, None, f"{e.problem} (line {mark.line + 1}, column "
+        key = cut(e.key, 80) or None
+        raise error(source, key, f"{e.problem} (line {mark.line + 1}, column "
                     f"{mark.column + 1})") from None
-    except yaml.YAMLError as e:
+    except _yaml_error() as e:
         mark = getattr(e, "problem_mark", None)
         where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark else ""
         problem = getattr(e, "problem", None) or str(e).splitlines()[0]
@@ -186,7 +213,13 @@ def load_yaml(text: str, source: str, error: type[InputError] = ScenarioError) -
         # a date like 2001-02-30
         raise error(source, None, f"malformed YAML: {cut(str(e))}") from None
     finally:
-        loader.dispose()
+        if loader is not None:
+            loader.dispose()
+
+
+def _yaml_error():
+    import yaml
+    return yaml.YAMLError
 
 
 def cut(text: str, n: int = 2 * MAX_ECHO) -> str:

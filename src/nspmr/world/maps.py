@@ -188,9 +188,11 @@ def _read_pgm(path: str) -> np.ndarray:
     if tokens[0] == b"P5":
         pos += 1
         dtype = np.uint8 if maxval < 256 else np.dtype(">u2")
-        raw = np.frombuffer(data[pos:pos + count * np.dtype(dtype).itemsize], dtype=dtype)
-        if raw.size != count:
-            raise ScenarioError(path, None, f"truncated: {raw.size} of {count} pixels")
+        size = np.dtype(dtype).itemsize
+        body = data[pos:pos + count * size]
+        if len(body) != count * size:
+            raise ScenarioError(path, None, f"truncated: {len(body) // size} of {count} pixels")
+        raw = np.frombuffer(body, dtype=dtype)
         img = raw.reshape(h, w).astype(float)
     else:
         vals = data[pos:].split()
