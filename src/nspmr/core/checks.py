@@ -35,7 +35,7 @@ class _Echo(reprlib.Repr):
         if abs(x) < 10 ** 30:
             return repr(x)
         # repr() of an integer of more than 4,300 digits raises: never format it whole
-        return f"<an integer of {math.floor(x.bit_length() * math.log10(2)) + 1:,} digits>"
+        return f"<an integer of {math.floor(math.log10(abs(x))) + 1:,} digits>"
 
 
 _ECHO = _Echo()
