@@ -228,7 +228,7 @@ def test_a_short_ray_gives_a_shortened_move_short_of_its_reading():
 def test_no_ray_free_for_a_quarter_step_is_stuck():
     obs = observe(np.full(RAYS, 0.12))
     a = planner().act(obs)
-    assert a.unreachable and "stuck" in a.reason
+    assert a.gave_up and "stuck" in a.reason
 
 
 @settings(max_examples=60)
@@ -241,7 +241,7 @@ def test_every_move_runs_along_a_ray_short_of_its_reading_minus_the_margin(range
     p.reset((0.0, 0.0), goal)
     p.heading = heading
     a = p.act(obs)
-    if a.unreachable:
+    if a.gave_up:
         assert "stuck" in a.reason
         assert max(ranges) - p.margin < 0.25 * p.step
         return
@@ -270,9 +270,9 @@ def test_the_loop_watchdog_fires_when_one_state_is_entered_too_often():
         pos = (0.25, 0.25) if i % 2 == 0 else (0.75, 0.25)   # two cells, heading east
         a = p.act(observe(free, position=pos, goal=(100.0, 0.25), step=i))
         p.heading = 0.0
-        if a.unreachable:
+        if a.gave_up:
             break
-    assert a.unreachable
+    assert a.gave_up
     assert "fuzzy controller looping: no completeness guarantee" in a.reason
     assert i == 10                                       # the 6th entry into cell (0, 0)
     assert p.events[-1].kind == "loop"
@@ -282,16 +282,16 @@ def test_staying_in_one_state_is_not_a_loop():
     p = planner(revisits=2)
     for i in range(10):   # straight on inside one cell with one heading: a single entry
         a = p.act(observe(ring(), position=(0.1 + 0.03 * i, 0.1), goal=(100.0, 0.1), step=i))
-        assert not a.unreachable
+        assert not a.gave_up
 
 
 def test_the_progress_watchdog_fires_after_patience_steps_without_progress():
     p = planner(patience=10)
     for i in range(30):          # moving away from the goal through new cells
         a = p.act(observe(ring(), position=(-0.6 * i, 0.0), step=i))
-        if a.unreachable:
+        if a.gave_up:
             break
-    assert a.unreachable and "no progress" in a.reason and "no completeness guarantee" in a.reason
+    assert a.gave_up and "no progress" in a.reason and "no completeness guarantee" in a.reason
     assert i == 11
 
 
@@ -329,10 +329,10 @@ BUILTIN_OUTCOMES = {
     "paper-1": "reached",
     "triangles": "reached",
     "spiral": "reached",
-    "u-cup": "unreachable",
-    "cup-row": "unreachable",
-    "maze": "unreachable",
-    "walled-goal": "unreachable",
+    "u-cup": "gave_up",
+    "cup-row": "gave_up",
+    "maze": "gave_up",
+    "walled-goal": "gave_up",
 }
 
 
@@ -342,16 +342,17 @@ def test_builtin_worlds_end_cleanly_without_collision(name):
     r = nspmr.simulate(scen, fuzzy_for(scen))
     assert r.status.value == BUILTIN_OUTCOMES[name], r.message
     assert_collision_free(scen, r)
-    if r.status is nspmr.Status.UNREACHABLE:
+    if r.status is nspmr.Status.GAVE_UP:        # the loop watch: a heuristic, not a verdict
         assert "fuzzy controller looping: no completeness guarantee" in r.message
         assert r.steps < 2000 < r.max_steps          # the watchdog, never the step limit
 
 
 @pytest.mark.parametrize("size", [2.5, 4.0, 6.5])
-def test_a_walled_goal_is_unreachable(size):
+def test_on_a_walled_goal_the_stalled_controller_gives_up(size):
+    # the world is unreachable, but the loop watch proves nothing: gave_up, not unreachable
     scen = walled_goal(size=size)
     r = nspmr.simulate(scen, fuzzy_for(scen))
-    assert r.status is nspmr.Status.UNREACHABLE
+    assert r.status is nspmr.Status.GAVE_UP
     assert "no completeness guarantee" in r.message
     assert_collision_free(scen, r)
 
@@ -377,7 +378,7 @@ def test_seeded_clutter_is_crossed(seed):
 def test_random_clutter_always_ends_cleanly_and_never_collides(n, density, seed):
     scen = random_polygons(n, density=density, seed=seed)
     r = nspmr.simulate(scen, fuzzy_for(scen))
-    assert r.status in (nspmr.Status.REACHED, nspmr.Status.UNREACHABLE), r.message
-    if r.status is nspmr.Status.UNREACHABLE:
+    assert r.status in (nspmr.Status.REACHED, nspmr.Status.GAVE_UP), r.message
+    if r.status is nspmr.Status.GAVE_UP:
         assert "no completeness guarantee" in r.message or "stuck" in r.message
     assert_collision_free(scen, r)

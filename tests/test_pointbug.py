@@ -319,7 +319,7 @@ def test_every_run_ends_in_reached_or_unreachable_without_collision(
         scen = random_polygons(30, seed=seed, density=0.18, bounded=kind == "random")
     p = PointBug(step=scen.robot.step, sensor_range=d, unlimited=unlimited, scan=scan,
                  choice=choice, standoff=standoff)
-    r = nspmr.simulate(scen, p)
+    r = nspmr.simulate(scen, p, sensor_range=d)      # the instance's range, said to the run
     assert r.status in CLEAN, r.message
     assert_collision_free(scen, r)
     if r.status is nspmr.Status.UNREACHABLE:

@@ -158,7 +158,7 @@ def test_the_sensor_is_a_ring_of_360_rays_at_the_scenario_range():
     # never shorter than what the shared follower needs: two standoffs and a step
     assert TangentBug(sensor_range=0.5).sensor() == SensorConfig(360, 0.8)
     scen = nspmr.load_scenario("paper-1")
-    r = nspmr.simulate(scen, tangentbug(scen, 10.0))
+    r = nspmr.simulate(scen, tangentbug(scen, 10.0), sensor_range=10.0)
     assert r.sensor == SensorConfig(360, 10.0)
 
 

@@ -21,8 +21,8 @@ from __future__ import annotations
 from nspmr import _moved
 from nspmr._version import __version__
 from nspmr.api import default_max_steps, load_scenario, simulate
-from nspmr.core import (Action, InputError, NspmrError, Observation, ScenarioError, SensorConfig,
-                        Status)
+from nspmr.core import (Action, InputError, NspmrError, Observation, OptionError, PlannerError,
+                        ScenarioError, SensorConfig, Status)
 from nspmr.planners import PLANNERS, Planner, make_planner
 from nspmr.scenarios.spec import Scenario
 from nspmr.sim.result import Result
@@ -33,5 +33,5 @@ _moved.install()
 __all__ = [
     "__version__", "load_scenario", "simulate", "default_max_steps", "Scenario", "ScenarioError",
     "Result", "Status", "Observation", "SensorConfig", "Planner", "Action", "PLANNERS",
-    "make_planner", "PolygonWorld", "NspmrError", "InputError",
+    "make_planner", "PolygonWorld", "NspmrError", "InputError", "OptionError", "PlannerError",
 ]

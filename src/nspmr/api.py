@@ -2,19 +2,22 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
+import numbers
 import os
-
 from dataclasses import replace
 
-from nspmr.world import maps
-from nspmr.sim.noise import Noise
+from nspmr.core.errors import InputError, OptionError
 from nspmr.core.observation import Point
-from .planners import Planner, make_planner
-from nspmr.sim.result import Result
-from nspmr.scenarios.spec import Robot, Scenario, ScenarioError, read_scenario, validate_placement
-from nspmr.sim.simulator import Run, run
+from nspmr.planners import PLANNERS, Planner, make_planner
 from nspmr.scenarios.catalogue import BUILTIN
+from nspmr.scenarios.spec import Robot, Scenario, ScenarioError, read_scenario, validate_placement
+from nspmr.sim.noise import Noise
+from nspmr.sim.result import Result
+from nspmr.sim.simulator import Run, run
+from nspmr.sim.worlds import world_for
+from nspmr.world import maps
 
 #: NSPMR's depth-first search uses each (lattice point, direction) pair at most
 #: once forward and once back, so 16 moves per lattice point bound it in a
@@ -36,8 +39,32 @@ def load_scenario(name_or_path: str | os.PathLike, *, start: Point | None = None
     map_server YAML files and ``.png``/``.pgm`` images (with ``resolution`` in
     metres per pixel); for those, ``start`` and ``goal`` are in metres.  For an
     ordinary scenario, ``start`` and ``goal`` replace its own.
+
+    A bad argument raises :class:`~nspmr.InputError` naming it.
     """
-    text = os.fspath(name_or_path)
+    if not isinstance(name_or_path, (str, os.PathLike)):
+        raise InputError("load_scenario", "name_or_path", "expected a scenario name or a path, "
+                         f"got {type(name_or_path).__name__} {name_or_path!r:.60}")
+    try:
+        text = os.fspath(name_or_path)
+    except TypeError as e:
+        raise InputError("load_scenario", "name_or_path", str(e)) from None
+    if not isinstance(text, str):
+        raise InputError("load_scenario", "name_or_path", "expected a text path, got bytes")
+    start = _point_arg(start, "load_scenario", "start")
+    goal = _point_arg(goal, "load_scenario", "goal")
+    if scen is not None and not isinstance(scen, (str, os.PathLike)):
+        raise InputError("load_scenario", "scen", f"expected the path of a .scen file, got "
+                         f"{type(scen).__name__} {scen!r:.60}")
+    if scen is not None:
+        scen = os.fspath(scen)
+    if row is not None and (not isinstance(row, numbers.Integral) or isinstance(row, bool)
+                            or row < 0):
+        raise InputError("load_scenario", "row", f"expected a whole number >= 0, got {row!r:.60}")
+    if row is not None:
+        row = int(row)
+    if resolution is not None:
+        resolution = _positive_arg(resolution, "load_scenario", "resolution")
     if text.lower().endswith(MAP_EXTENSIONS) or _is_ros_map(text):
         return load_map_scenario(text, start=start, goal=goal, scen=scen, row=row,
                                  resolution=resolution)
@@ -65,6 +92,40 @@ def _is_ros_map(path: str) -> bool:
     except (OSError, UnicodeDecodeError):
         return False
     return any(line.split(":")[0].strip() == "image" for line in head.splitlines())
+
+
+def _positive_arg(v, source: str, key: str) -> float:
+    """A positive finite real number (not a bool), as a float, or InputError naming ``key``."""
+    if not isinstance(v, numbers.Real) or isinstance(v, bool):
+        raise InputError(source, key, f"expected a positive number, got {type(v).__name__} "
+                         f"{v!r:.60}")
+    try:
+        f = float(v)
+    except OverflowError:
+        raise InputError(source, key, "is too large for a float") from None
+    if not (math.isfinite(f) and f > 0):
+        raise InputError(source, key, f"must be a positive finite number, got {v!r:.60}")
+    return f
+
+
+def _point_arg(v, source: str, key: str) -> Point | None:
+    """None, or a point of two finite real numbers as floats; else InputError naming ``key``."""
+    if v is None:
+        return None
+    if isinstance(v, (str, bytes)) or not hasattr(v, "__len__") or len(v) != 2:
+        raise InputError(source, key, f"expected a point (x, y) of two numbers, got {v!r:.60}")
+    out = []
+    for c in v:
+        if not isinstance(c, numbers.Real) or isinstance(c, bool):
+            raise InputError(source, key, f"expected a point (x, y) of two numbers, got {v!r:.60}")
+        try:
+            f = float(c)
+        except OverflowError:
+            raise InputError(source, key, "a coordinate is too large for a float") from None
+        if not math.isfinite(f):
+            raise InputError(source, key, f"coordinates must be finite, got {v!r:.60}")
+        out.append(f)
+    return (out[0], out[1])
 
 
 def load_map_scenario(path: str, *, start: Point | None = None, goal: Point | None = None,
@@ -150,7 +211,8 @@ def default_max_steps(scenario: Scenario) -> int:
 def simulate(scenario: Scenario | str | os.PathLike, planner: str | Planner = "nspmr",
              sensor_range: float | None = None, step: float | None = None,
              max_steps: int | None = None, noise: Noise | None = None,
-             goal_tolerance: float | None = None, **options) -> Result:
+             goal_tolerance: float | None = None, timeout: float | None = None,
+             **options) -> Result:
     """Run one planner on one scenario and return its :class:`Result`.
 
     ``scenario`` is a :class:`Scenario`, a built-in name or a YAML path.
@@ -158,21 +220,126 @@ def simulate(scenario: Scenario | str | os.PathLike, planner: str | Planner = "n
     :class:`Planner` instance.  ``sensor_range``, ``step`` and ``noise``
     override the scenario's; further keyword arguments are the planner's own
     options.  ``goal_tolerance`` defaults to 1e-6 m, or 0.25 m with odometry
-    noise.
+    noise.  ``timeout`` bounds the run's wall-clock time in seconds (status
+    ``timeout``); ``max_steps`` its steps (status ``step_limit``).
+
+    A planner instance follows the scenario: its ``step``, ``sensor_range``
+    and ``rays`` fields that are still at their class defaults are set to the
+    scenario's (on the instance itself, as if it had been built with them);
+    a field the user set to something else than the scenario's raises
+    :class:`~nspmr.InputError` naming the mismatch.  The result records what
+    the planner actually used (``Result.step``, ``Result.sensor``).
+
+    A bad argument raises :class:`~nspmr.InputError` (a bad planner option:
+    :class:`~nspmr.OptionError`) naming it.  The world is built once per
+    geometry and reused by later runs (:mod:`nspmr.sim.worlds`).
     """
-    scen = scenario if isinstance(scenario, Scenario) else load_scenario(scenario)
+    if isinstance(scenario, Scenario):
+        scen = scenario
+    elif isinstance(scenario, (str, os.PathLike)):
+        scen = load_scenario(scenario)
+    else:
+        raise InputError("simulate", "scenario", "expected a Scenario, a built-in name or a "
+                         f"path, got {type(scenario).__name__} {scenario!r:.60}")
+    if step is not None:
+        step = _positive_arg(step, "simulate", "step")
+    if sensor_range is not None:
+        sensor_range = _positive_arg(sensor_range, "simulate", "sensor_range")
+    if max_steps is not None and (not isinstance(max_steps, numbers.Integral)
+                                  or isinstance(max_steps, bool) or max_steps < 1):
+        raise InputError("simulate", "max_steps", f"expected a whole number >= 1, got "
+                         f"{max_steps!r:.60}")
+    if noise is not None and not isinstance(noise, Noise):
+        raise InputError("simulate", "noise", "expected an nspmr Noise (e.g. "
+                         "nspmr.sim.noise.parse_noise('range_sigma=0.05')), got "
+                         f"{type(noise).__name__} {noise!r:.60}")
+    if goal_tolerance is not None:
+        goal_tolerance = _positive_arg(goal_tolerance, "simulate", "goal_tolerance")
+    if timeout is not None:
+        timeout = _positive_arg(timeout, "simulate", "timeout")
     scen = scen.with_overrides(step=step, sensor_range=sensor_range)
     if isinstance(planner, str):
-        rays = options.pop("rays", scen.sensor_rays)
-        planner = make_planner(planner, step=scen.robot.step, sensor_range=scen.sensor_range,
-                               rays=rays, **options)
-    elif options:
-        raise TypeError("planner options go to the planner's constructor when it is an instance")
+        planner = _make(planner, scen, options)
+    elif isinstance(planner, Planner):
+        if options:
+            raise InputError("simulate", ", ".join(sorted(options)), "planner options go to "
+                             "the planner's constructor when the planner is an instance")
+        _follow_scenario(planner, scen)
+    else:
+        raise InputError("simulate", "planner", "expected a planner name (" + ", ".join(PLANNERS)
+                         + f") or a Planner instance, got {type(planner).__name__} "
+                         f"{planner!r:.60}")
     if max_steps is None:
         max_steps = default_max_steps(scen)
-    elif not isinstance(max_steps, int) or isinstance(max_steps, bool) or max_steps < 1:
-        raise ValueError(f"max_steps must be a positive integer, got {max_steps!r}")
-    setup = Run(world=scen.world(), start=scen.start, goal=scen.goal, step=scen.robot.step,
-                speed=scen.robot.speed, max_steps=max_steps, scenario=scen.name,
-                noise=scen.noise if noise is None else noise, goal_tolerance=goal_tolerance)
+    world = world_for(scen.obstacles, scen.bounds, scen.grid, scen.dynamic_obstacles)
+    setup = Run(world=world, start=scen.start, goal=scen.goal, step=scen.robot.step,
+                speed=scen.robot.speed, max_steps=int(max_steps), scenario=scen.name,
+                noise=scen.noise if noise is None else noise, goal_tolerance=goal_tolerance,
+                timeout=timeout)
     return run(setup, planner)
+
+
+def _make(name: str, scen: Scenario, options: dict) -> Planner:
+    """A registered planner configured from the scenario; bad names and options raise."""
+    cls = PLANNERS.get(name)
+    if cls is None:
+        raise InputError("simulate", "planner", f"unknown planner {name!r} (known: "
+                         + ", ".join(PLANNERS) + ")")
+    known = [f.name for f in dataclasses.fields(cls) if f.init]
+    for key in options:
+        if key not in known or key in ("step", "sensor_range"):
+            hint = (" (use simulate's own step=/sensor_range= arguments)"
+                    if key in ("step", "sensor_range") else "")
+            raise OptionError("simulate", key, f"{name} has no such option{hint} (its options: "
+                              + ", ".join(k for k in known if k not in ("step", "sensor_range"))
+                              + ")")
+    options = dict(options)
+    rays = options.pop("rays", scen.sensor_rays)
+    try:
+        return make_planner(name, step=scen.robot.step, sensor_range=scen.sensor_range,
+                            rays=rays, **options)
+    except (TypeError, ValueError) as e:
+        if isinstance(e, InputError):
+            raise
+        raise OptionError("simulate", name, str(e)) from None
+
+
+#: the planner fields a scenario decides, and where the scenario keeps each
+_SCENARIO_FIELDS = (("step", "robot.step"), ("sensor_range", "sensor range"),
+                    ("rays", "sensor.rays"))
+
+
+def _follow_scenario(planner: Planner, scen: Scenario) -> None:
+    """Set the instance's step, sensor range and rays from the scenario where they are at
+    their defaults; raise InputError where the user set them to something else."""
+    wanted = {"step": scen.robot.step, "sensor_range": scen.sensor_range,
+              "rays": scen.sensor_rays}
+    defaults = {f.name: f.default for f in dataclasses.fields(planner) if f.init}
+    changes = {}
+    for key, where in _SCENARIO_FIELDS:
+        want = wanted[key]
+        if key not in defaults or want is None:
+            continue
+        have = getattr(planner, key, None)
+        if have == want:
+            continue
+        if have == defaults[key]:
+            changes[key] = want
+            continue
+        raise InputError("simulate", f"planner.{key}", (
+            f"the {type(planner).__name__} instance has {key}={have!r} but the scenario's "
+            f"{where} is {want!r}: build the planner with {key}={want!r} (or leave it at its "
+            f"default), or give simulate() the scenario's value"
+            + (f" ({key}={have!r})" if key != "rays" else " (sensor.rays in the scenario)")))
+    if not changes:
+        return
+    try:
+        configured = dataclasses.replace(planner, **changes)
+    except (TypeError, ValueError) as e:
+        raise InputError("simulate", "planner", f"cannot set {', '.join(changes)} of the "
+                         f"{type(planner).__name__} instance from the scenario: {e}") from None
+    if hasattr(planner, "__dict__"):
+        planner.__dict__.update(configured.__dict__)
+    else:
+        for f in dataclasses.fields(planner):
+            setattr(planner, f.name, getattr(configured, f.name))

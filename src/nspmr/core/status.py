@@ -1,4 +1,4 @@
-"""How a run stopped: one status for each thing that can happen."""
+"""How a run stopped: one status for each thing that can happen (see ``docs/statuses.md``)."""
 
 from __future__ import annotations
 
@@ -6,7 +6,15 @@ from enum import Enum
 
 
 class Status(str, Enum):
-    """How a run stopped."""
+    """How a run stopped.
+
+    ``unreachable`` and ``gave_up`` are the planner's own stops
+    (:meth:`~nspmr.core.actions.Action.declare_unreachable`,
+    :meth:`~nspmr.core.actions.Action.give_up`); ``error`` and
+    ``invalid_action`` are a planner's faults, recorded by the simulator;
+    ``step_limit`` and ``timeout`` are the run's bounds; ``collision`` and
+    ``lost`` are what happened to the robot.
+    """
 
     REACHED = "reached"          # within the goal tolerance
     UNREACHABLE = "unreachable"  # the planner's verdict, by the rule its source defines

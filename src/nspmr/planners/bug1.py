@@ -25,6 +25,11 @@ loop, forwards or in reverse, whichever way is shorter, so it retraces moves
 already made.  Each new hit point is nearer the goal than the last by at least a
 quarter step (after a leave) or a quarter pitch (a blocked L_i), so the run
 always ends.
+
+Stops: step 4's blocked L_i is the source's verdict, ``unreachable``.  A
+follower that starts on a lattice point with no free neighbour (the robot is
+boxed in closer than its standoff) cannot follow at all; that proves nothing
+about the goal, so the planner gives up (``gave_up``).
 """
 
 from __future__ import annotations
@@ -74,7 +79,7 @@ class Bug1(BoundaryFollowingPlanner):
             self.mode = "goal"
             return Action.move_to(q)
         if distance(obs.position, self.goal) > self.loop_start_distance - 0.25 * self.pitch:
-            return Action.give_up("step 4: the way to the goal from L_i, the loop's closest "
+            return Action.declare_unreachable("step 4: the way to the goal from L_i, the loop's closest "
                                   "point, is blocked")
         # blocked, but nearer the goal than this loop began: whatever stands in the way
         # lies beyond the loop just made, so L_i is the hit point of a new one

@@ -21,6 +21,11 @@ leave it completes the move and follows on.  Where the m-line leaves the
 followed obstacle but another one, within the standoff's reach, blocks the
 first step, that point becomes the next hit point (a point robot would leave
 and hit the other obstacle at once).
+
+Stops: back at H_i (step 3) is the source's verdict, ``unreachable``.  A
+follower that starts on a lattice point with no free neighbour (the robot is
+boxed in closer than its standoff) cannot follow at all; that proves nothing
+about the goal, so the planner gives up (``gave_up``).
 """
 
 from __future__ import annotations
@@ -59,7 +64,7 @@ class Bug2(BoundaryFollowingPlanner):
         if q is None:
             if self.follower.closed_at is None:
                 return Action.give_up("boundary following is stuck: no free ray")
-            return Action.give_up("step 3: back at the hit point without meeting the m-line "
+            return Action.declare_unreachable("step 3: back at the hit point without meeting the m-line "
                                   "nearer the goal")
         m = segment_intersection(obs.position, q, self.start, self.goal)
         if m is not None and distance(m, self.goal) < self.d_hit - 1e-9:

@@ -61,6 +61,10 @@ module decides as follows (each decision is tested in ``tests/test_distbug.py``)
   Each broken promise lowers the bar by more than Step and each kept one
   brings the hit points Step/2 nearer T, so the run still always ends (with
   ``reached`` or ``unreachable``, never by the step limit).
+* Stops.  Step 2c is the source's verdict, ``unreachable``.  A follower that
+  starts on a lattice point with no free neighbour (boxed in closer than the
+  standoff) cannot follow at all; that proves nothing about T, so the
+  planner gives up (``gave_up``).
 """
 
 from __future__ import annotations
@@ -129,7 +133,7 @@ class DistBug(BoundaryFollowingPlanner):
             return Action.move_to(q)
         if self.follower.closed_at is None:
             return Action.give_up("boundary following is stuck: no free ray")
-        return Action.give_up("step 2c: back at the hit point; no leaving condition held "
+        return Action.declare_unreachable("step 2c: back at the hit point; no leaving condition held "
                               "on the whole loop")
 
     def _hit(self, obs: Observation) -> None:

@@ -59,13 +59,16 @@ The controller, one step at a time:
      ``cell`` metres) and 8 heading bins of 45 deg.  Each time it *enters*
      a (cell, heading bin) state, i.e. the state differs from the previous
      step's, that state's count goes up; when one state has been entered
-     more than ``revisits`` times, the answer is ``unreachable``
-     ("fuzzy controller looping: no completeness guarantee").  In a bounded
+     more than ``revisits`` times, the planner gives up (status ``gave_up``,
+     "fuzzy controller looping: no completeness guarantee"): the watch is a
+     heuristic and proves nothing about the goal.  In a bounded
      world the states are finite, so this alone ends every run.
    * No progress: when the best distance to the goal so far has not improved
-     by a cell for ``patience`` steps, the answer is ``unreachable`` too; this
+     by a cell for ``patience`` steps, it gives up too (``gave_up``); this
      ends runs that wander off in an unbounded world.
-   * Stuck: when no ray of the ring allows a quarter step, ``unreachable``.
+   * Stuck: when no ray of the ring allows a quarter step, ``gave_up``.
+
+   None of the three is a verdict: this planner never answers ``unreachable``.
 
    Together they bound every run, bounded world or not: the best distance
    can improve by a cell at most d0 / ``cell`` times (d0 the start's distance

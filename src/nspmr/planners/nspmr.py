@@ -38,8 +38,11 @@ Where the paper is silent or inconsistent, this module decides as follows
   point it leaves dead and never moves forward into a dead point again.
 * Exhaustion: when rule III would step back past the start, every lattice
   move reachable from the start has been tried and the answer is
-  ``unreachable``.  Rules II and III make the motion a depth-first search of
-  the lattice, so in a bounded world this verdict is exact on the lattice.
+  ``unreachable`` (:meth:`Action.declare_unreachable`).  Rules II and III make
+  the motion a depth-first search of the lattice, so in a bounded world this
+  verdict is exact on the lattice.  With rule III disabled (an ablation), a
+  robot with no valid direction left stops without having searched
+  everything: that proves nothing, and the answer is ``gave_up``.
 * The goal is usually off the lattice: when it lies within one diagonal step
   and the ray towards it is free, the robot moves straight onto it.
 
@@ -48,7 +51,8 @@ the paper's).  The paper says NSPMR works "in static and dynamic
 environments" but never says how its memory ages.  With ``forget_after`` = T
 seconds: when the search is exhausted the robot waits T, forgets every rule
 II and III mark and searches again from where it stands (a dead point may
-have opened), giving up after ``retries`` searches; and when something has
+have opened), giving up after ``retries`` searches (``gave_up``: in a changing
+world an exhausted search proves nothing about later); and when something has
 moved into its way back (rule III), it waits T/10 and looks again.  Only
 used directions and dead points are remembered, never blocked directions, so
 a direction that was blocked earlier is tried again as soon as it is free.
@@ -254,7 +258,7 @@ class NSPMR(Planner):
         reason = ("rule III would step back past the start: every lattice direction "
                   "reachable from the start has been tried")
         if self.forget_after is None:
-            return Action.give_up(reason)
+            return Action.declare_unreachable(reason)
         # a changing world: wait, forget the marks, and search again from here
         if self.searches > self.retries:
             return Action.give_up(f"{reason}, in {self.searches} searches "

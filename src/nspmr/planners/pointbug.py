@@ -80,6 +80,13 @@ tested in ``tests/test_pointbug.py``):
   shrink its range by a quarter step each, and between output points the
   moves along the target ray approach the target by d - s each.  Every run
   therefore ends, in ``reached`` or ``unreachable``.
+* The verdict can be wrong.  Step 5 is the source's rule, so its answer is
+  ``unreachable``, but the rule does not prove it: it compares sudden points,
+  not the robot's states, so a sudden point chosen again from a new position
+  may still be the way on, and "no sudden point left" only says that this
+  scan shows no edge the robot can approach.  ``nspmr report`` counts the
+  verdict as correct only on a world the reference planner proved
+  unreachable.
 * Steps 3 and 4 reproduce the NSPMR paper's criticism ("chooses the further
   sudden point if it appears earlier in the scan direction") only for the
   first move.  ``choice="first"`` applies that reading to every move: the
@@ -337,7 +344,7 @@ class PointBug(Planner):
             if move is not None:
                 candidates.append((sp, move, again))
         if not candidates:
-            return Action.give_up("step 5: the target is not visible and no sudden point "
+            return Action.declare_unreachable("step 5: the target is not visible and no sudden point "
                                   "is left to move to")
 
         sigma = 1 if self.scan == "ccw" else -1
@@ -367,7 +374,7 @@ class PointBug(Planner):
         # step 5: a sudden point chosen a second time closes a loop
         for edge, rng in self.visited:
             if self._same(sp, (edge, rng), dtheta):
-                return Action.give_up(
+                return Action.declare_unreachable(
                     f"step 5: sudden point ({sp.point[0]:.2f}, {sp.point[1]:.2f}) revisited "
                     f"after {len(self.visited)} output points: the robot would loop")
         if not again:

@@ -126,7 +126,14 @@ source needs a reading.  Each decision is tested in
 * Squeezed in.  Motion to goal may enter a gap about 2 s wide in which no
   lattice point of the follower is free (the follower begins on an isolated
   point).  The robot then retraces its last move and starts the follower
-  again, at most 50 times per episode.
+  again, at most 50 times per episode; after that it gives up (``gave_up``:
+  being squeezed in proves nothing about T).
+* Stops.  Step 4's completed loop is the source's verdict, ``unreachable``
+  (it can be wrong in the one case named under "the leave" above).  The two
+  behaviours of the main loop must settle within a few passes (each pass
+  acts or changes mode); if they do not, the planner's own invariant is
+  broken and it raises :class:`~nspmr.core.errors.PlannerError` (status
+  ``error``).
 """
 
 from __future__ import annotations
@@ -137,6 +144,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from nspmr.core.observation import Observation, Point, SensorConfig
+from nspmr.core.errors import PlannerError
+
 from .base import Action
 from .boundary import BoundaryFollower, BoundaryFollowingPlanner, distance, free_clearance
 
@@ -360,7 +369,7 @@ class TangentBug(BoundaryFollowingPlanner):
                 action = self._boundary_following(obs)
             if action is not None:
                 return action
-        return Action.give_up("internal error: the modes did not settle")
+        raise PlannerError("internal error: the modes did not settle")
 
     # ------------------------------------------------------------ step 1: the LTG
 
@@ -640,7 +649,7 @@ class TangentBug(BoundaryFollowingPlanner):
         q = self.follower.propose(obs)
         if q is None:
             if self.follower.closed_at is not None:
-                return Action.give_up("step 4: completed a loop round the followed obstacle "
+                return Action.declare_unreachable("step 4: completed a loop round the followed obstacle "
                                       "without d_reach < d_followed")
             if len(self.follower.path) == 1 and len(self.trail) > 1 and self.backoffs < 50:
                 # the robot squeezed into a gap the follower's lattice cannot

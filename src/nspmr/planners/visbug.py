@@ -84,7 +84,9 @@ module decides as follows (each decision is tested in ``tests/test_visbug.py``):
   so the run still ends.
 * Every step-3 target is nearer T than H_j by a quarter pitch, and every hit
   point after it lies on the m-line nearer still, so Bug2's progress argument
-  holds and the run ends in ``reached`` or ``unreachable``.
+  holds and the run ends in ``reached`` or ``unreachable`` (Bug2's verdict of
+  step 2; a follower boxed in on its first lattice point gives up, as in
+  Bug2, with ``gave_up``).
 * The ring: a multiple of 8 rays, at least 72 and enough that neighbouring
   rays are at most s apart at the full range (so a wall facing the robot is
   seen as one surface as far as the sensor reaches): 72 rays at 1 m, 112 at
