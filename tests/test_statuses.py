@@ -362,3 +362,75 @@ def test_load_scenario_refuses_a_name_that_is_not_text():
 def test_the_exception_family_is_exported():
     assert {"PlannerError", "OptionError", "InputError", "NspmrError"} <= set(nspmr.__all__)
     assert issubclass(PlannerError, nspmr.NspmrError) and issubclass(OptionError, InputError)
+
+
+# ---- the command line: --timeout, the optimum's label, the statuses in --help -------------
+
+def _cli(argv, capsys):
+    from nspmr.cli import main
+
+    code = main(argv)
+    out, err = capsys.readouterr()
+    return code, out, err
+
+
+def test_run_and_compare_take_a_timeout(capsys, monkeypatch):
+    import json
+
+    code, out, err = _cli(["run", "u-cup", "-p", "fuzzy", "--timeout", "60", "--json"], capsys)
+    assert code == 0 and json.loads(out)["status"] == "gave_up"
+    # a run that cannot end in time: the clock stops it
+    monkeypatch.setattr(nspmr.planners.NSPMR, "act",
+                        lambda self, obs: (time.sleep(0.05), Action.stay(0.1))[1])
+    code, out, err = _cli(["compare", "paper-1", "-p", "nspmr,bug2", "--timeout", "0.2"], capsys)
+    assert code == 0
+    rows = {line.split()[0]: line.split()[1] for line in out.splitlines()[3:]}
+    assert rows["nspmr"] == "timeout" and rows["bug2"] == "reached"
+
+
+@pytest.mark.parametrize("value", ["0", "-1", "inf", "nan", "soon"])
+def test_a_bad_timeout_is_one_error_line(value, capsys):
+    code, out, err = _cli(["run", "paper-1", f"--timeout={value}"], capsys)
+    assert code == 2 and err.startswith("error: ") and "--timeout" in err
+    assert len(err.strip().splitlines()) == 1
+
+
+def test_compare_labels_the_optimum_by_how_it_was_computed(tmp_path, capsys):
+    code, out, _ = _cli(["compare", "paper-1", "-p", "nspmr"], capsys)
+    assert "(visibility graph, zero clearance)" in out.splitlines()[0]
+    lines = ["type octile", "height 4", "width 6", "map", "......", ".@@@@.", "......", "......"]
+    path = tmp_path / "small.map"
+    path.write_text("\n".join(lines) + "\n")
+    code, out, _ = _cli(["compare", str(path), "--start", "0,0", "--goal", "5,3", "-p",
+                         "bug2"], capsys)
+    assert code == 0
+    first = out.splitlines()[0]
+    assert "octile A*" in first and "visibility" not in first
+
+
+@pytest.mark.parametrize("command", ["run", "compare", "bench"])
+def test_help_lists_every_status(command, capsys):
+    with pytest.raises(SystemExit):
+        _cli([command, "--help"], capsys)
+    out = capsys.readouterr().out
+    for s in Status:
+        assert f"\n  {s.value} " in out, s
+
+
+# ---- nspmr report: a column per status, credit only for a proven-correct verdict ----------
+
+def test_report_shows_each_status_in_its_own_column_and_credits_only_correct_verdicts():
+    from nspmr.evaluation.report import CORRECT_UNREACHABLE, Group, table
+
+    g = Group("fuzzy", "fuzzy", "walled-goal", statuses={"gave_up": 2, CORRECT_UNREACHABLE: 1,
+                                                          "error": 1, "timeout": 1})
+    h = Group("bug2", "bug2", "paper-1", statuses={"reached": 3, "unreachable": 1})
+    assert g.success == pytest.approx(1 / 5) and h.success == pytest.approx(3 / 4)
+    lines = table([g, h]).splitlines()
+    head = [c.strip() for c in lines[0].strip("|").split("|")]
+    assert head[6:-1] == ["reached", "unreachable ✓", "unreachable", "gave_up", "timeout",
+                          "error"]
+    cells = {ln.split("|")[1].strip(): [c.strip() for c in ln.strip("|").split("|")]
+             for ln in lines[2:]}
+    assert cells["walled-goal"][6:-1] == ["0", "1", "0", "2", "1", "1"]
+    assert cells["paper-1"][6:-1] == ["3", "0", "1", "0", "0", "0"]

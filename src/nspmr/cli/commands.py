@@ -82,7 +82,7 @@ def _simulate(scen: Scenario, planner: str, args, inline: dict | None = None) ->
     try:
         r = simulate(scen, planner, sensor_range=args.sensor_range, step=args.step,
                      max_steps=args.max_steps, noise=noise,
-                     goal_tolerance=args.goal_tolerance, **options)
+                     goal_tolerance=args.goal_tolerance, timeout=args.timeout, **options)
     except (TypeError, ValueError) as e:
         raise UsageError(f"{scen.source or scen.name}: {planner}: {e}") from None
     if inline:
@@ -95,10 +95,10 @@ def _fmt(x: float, digits: int = 2) -> str:
     return f"{x:.{digits}f}" if math.isfinite(x) else "-"
 
 
-def _optimum_kind(scen: Scenario) -> str:
-    """How the reference optimum of ``scen`` is computed, in a few words."""
-    kind = ("A* over 8-connected cells, octile" if scen.grid is not None
-            else "visibility graph, zero clearance")
+def _optimum_kind(scen: Scenario, opt) -> str:
+    """How the reference optimum ``opt`` of ``scen`` was computed, in a few words: the
+    optimum's own ``method``, so the label cannot disagree with what was computed."""
+    kind = opt.method
     if scen.dynamic_obstacles:
         kind += ", moving obstacles left out"
     return kind
@@ -132,9 +132,9 @@ def _cmd_run(args) -> int:
         if opt.reachable:
             ratio = (f", this path {r.path_length / opt.length:.3f} x" if r.reached
                      and opt.length > 0 else "")
-            print(f"  optimum       {opt.length:.3f} m ({_optimum_kind(scen)}){ratio}")
+            print(f"  optimum       {opt.length:.3f} m ({_optimum_kind(scen, opt)}){ratio}")
         else:
-            print(f"  optimum       none: the goal cannot be reached ({_optimum_kind(scen)})")
+            print(f"  optimum       none: the goal cannot be reached ({_optimum_kind(scen, opt)})")
         print(f"  travel time   {r.travel_time_s:.3f} s at {r.speed:g} m/s")
         print(f"  steps         {r.steps}")
         print(f"  planning time {r.planning_time_s:.4f} s")
@@ -168,7 +168,7 @@ def _cmd_compare(args) -> int:
             out.append(d)
         print(json.dumps(out))
         return 0
-    print(f"{scen.name}: shortest path {_fmt(opt.length)} m ({_optimum_kind(scen)})")
+    print(f"{scen.name}: shortest path {_fmt(opt.length)} m ({_optimum_kind(scen, opt)})")
     width = max(10, *(len(r.planner) for r in results))
     header = (f"{'planner':<{width}} {'status':<12} {'length (m)':>11} {'/ optimum':>10} "
               f"{'time (s)':>9} {'steps':>8} {'planning (s)':>13}")
@@ -189,12 +189,12 @@ def _cmd_optimal(args) -> int:
     if args.json:
         print(json.dumps({"scenario": scen.name, **sp.to_dict()}))
     elif sp.reachable:
-        print(f"{scen.name}: {sp.length:.4f} m ({_optimum_kind(scen)}), "
+        print(f"{scen.name}: {sp.length:.4f} m ({_optimum_kind(scen, sp)}), "
               f"{len(sp.points)} waypoints:")
         for x, y in sp.points:
             print(f"  {x:g} {y:g}")
     else:
-        print(f"{scen.name}: the goal cannot be reached ({_optimum_kind(scen)})")
+        print(f"{scen.name}: the goal cannot be reached ({_optimum_kind(scen, sp)})")
     return 0
 
 

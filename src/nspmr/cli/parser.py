@@ -11,6 +11,20 @@ from nspmr.planners import PLANNERS
 from nspmr.scenarios.spec import Scenario
 
 
+#: the ``--help`` epilog of ``run``, ``compare`` and ``bench``: every status, one line each
+STATUSES_EPILOG = """\
+statuses (how a run stopped; see docs/statuses.md):
+  reached         within the goal tolerance
+  unreachable     the planner's verdict, by the rule its source defines
+  gave_up         the planner stopped on a heuristic that proves nothing
+  step_limit      the --max-steps bound was hit
+  timeout         the --timeout wall-clock bound was hit
+  collision       a move would have touched an obstacle
+  invalid_action  the planner asked for a move that is not a legal move
+  error           the planner raised an exception or broke its own invariant
+  lost            with odometry noise: stopped where it wrongly believed the goal was"""
+
+
 class UsageError(Exception):
     """Bad command-line input: printed as one ``error:`` line, exit 2."""
 
@@ -115,6 +129,9 @@ def _add_run_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("--noise", metavar="K=V[,K=V...]",
                    help="sensor and odometry noise, e.g. range_sigma=0.05,dropout=0.01,"
                    "heading_sigma=1,scale_sigma=0.01,seed=3 (default: the scenario's)")
+    p.add_argument("--timeout", type=_positive_float("--timeout"), metavar="SECONDS",
+                   help="wall-clock bound of each run; a run that passes it stops with status "
+                   "timeout (default: none)")
     p.add_argument("--goal-tolerance", type=_positive_float("--goal-tolerance"), metavar="M",
                    help="how near the goal counts as reached (default 1e-6 m; 0.25 m with "
                    "odometry noise)")
@@ -133,8 +150,9 @@ def build_parser() -> argparse.ArgumentParser:
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
 
     p = sub.add_parser("run", help="run one planner on one scenario",
-                       description="Run one planner on one scenario and report how it stopped: "
-                       "reached, unreachable, step_limit or collision.")
+                       description="Run one planner on one scenario and report how it stopped "
+                       "(its status, listed below).", epilog=STATUSES_EPILOG,
+                       formatter_class=argparse.RawDescriptionHelpFormatter)
     _add_run_args(p)
     p.add_argument("--planner", "-p", default="nspmr",
                    help=f"planner name: {', '.join(PLANNERS)} (default: nspmr)")
@@ -143,7 +161,8 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("compare", help="run several planners on one scenario (Fig. 11, Table 5)",
                        description="Run several planners on one scenario, print a table of "
                        "path lengths beside the true shortest path, and optionally overlay "
-                       "the trajectories like the paper's Fig. 11.")
+                       "the trajectories like the paper's Fig. 11.", epilog=STATUSES_EPILOG,
+                       formatter_class=argparse.RawDescriptionHelpFormatter)
     _add_run_args(p)
     p.add_argument("--planners", "-p", default=",".join(PLANNERS),
                    help="comma-separated planners, each NAME or NAME:KEY=VALUE:KEY=VALUE, e.g. "
@@ -179,7 +198,9 @@ def build_parser() -> argparse.ArgumentParser:
                        "YAML scenarios and generated suites, at one or more sensor ranges, and "
                        "store every run in an SQLite database (experiments, planner_configs, "
                        "runs). Runs are written as they finish; started again, a sweep skips "
-                       "what is stored. Local worker processes by default, or a Dask cluster.")
+                       "what is stored. Local worker processes by default, or a Dask cluster.",
+                       epilog=STATUSES_EPILOG,
+                       formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--map", action="append", default=[], metavar="FILE.map",
                    help="a MovingAI map (repeatable; each with the --scen at the same position)")
     p.add_argument("--scen", action="append", default=[], metavar="FILE.scen",

@@ -22,10 +22,16 @@ from nspmr.core.observation import Point
 from nspmr.scenarios.spec import Scenario
 
 
+#: how each kind of optimum is computed, as ``nspmr compare`` prints it
+VISIBILITY_GRAPH = "visibility graph, zero clearance"
+OCTILE_ASTAR = "octile A* over 8-connected cells, no corner cutting"
+
+
 @dataclass(frozen=True)
 class ShortestPath:
     length: float          # inf when the goal cannot be reached
     points: tuple[Point, ...]
+    method: str = VISIBILITY_GRAPH   # how it was computed (printed beside it)
 
     @property
     def reachable(self) -> bool:
@@ -33,7 +39,7 @@ class ShortestPath:
 
     def to_dict(self) -> dict:
         return {"length": self.length if self.reachable else None, "reachable": self.reachable,
-                "points": [list(p) for p in self.points]}
+                "method": self.method, "points": [list(p) for p in self.points]}
 
 
 def shortest_path(scenario: Scenario) -> ShortestPath:
@@ -99,11 +105,11 @@ def polygon_shortest_path(scenario: Scenario) -> ShortestPath:
                 dist[v], prev[v] = nd, u
                 heapq.heappush(heap, (nd, v))
     if not math.isfinite(dist[1]):
-        return ShortestPath(math.inf, ())
+        return ShortestPath(math.inf, (), VISIBILITY_GRAPH)
     path = [1]
     while path[-1] != 0:
         path.append(prev[path[-1]])
-    return ShortestPath(dist[1], tuple(nodes[k] for k in reversed(path)))
+    return ShortestPath(dist[1], tuple(nodes[k] for k in reversed(path)), VISIBILITY_GRAPH)
 
 
 SQRT2 = math.sqrt(2.0)
@@ -123,7 +129,7 @@ def grid_shortest_path(grid: GridMap, start: Point, goal: Point) -> ShortestPath
     g = grid.cell_of(goal)
     for c in (s, g):
         if not (0 <= c[0] < cols and 0 <= c[1] < rows) or blocked[c[1], c[0]]:
-            return ShortestPath(math.inf, ())
+            return ShortestPath(math.inf, (), OCTILE_ASTAR)
 
     def free(i: int, j: int) -> bool:
         return 0 <= i < cols and 0 <= j < rows and not blocked[j, i]
@@ -159,9 +165,9 @@ def grid_shortest_path(grid: GridMap, start: Point, goal: Point) -> ShortestPath
                     parent[(ni, nj)] = c
                     heapq.heappush(heap, (nd + h(ni, nj), nd, (ni, nj)))
     if g not in best:
-        return ShortestPath(math.inf, ())
+        return ShortestPath(math.inf, (), OCTILE_ASTAR)
     cells = [g]
     while cells[-1] != s:
         cells.append(parent[cells[-1]])
     pts = tuple(grid.centre(i, j) for i, j in reversed(cells))
-    return ShortestPath(best[g] * grid.resolution, pts)
+    return ShortestPath(best[g] * grid.resolution, pts, OCTILE_ASTAR)

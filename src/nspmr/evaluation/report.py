@@ -125,19 +125,32 @@ def _f(x: float, digits: int = 3) -> str:
     return "-" if not math.isfinite(x) else f"{x:.{digits}f}"
 
 
+def status_columns(groups: list[Group]) -> list[str]:
+    """The statuses the table shows, one column each: ``reached``, then every other status
+    that occurs, in the order of :class:`~nspmr.Status`, a correct ``unreachable``
+    verdict (``unreachable ✓``) apart from a wrong or unchecked one."""
+    from nspmr.core.status import Status
+
+    order = ["reached", CORRECT_UNREACHABLE] + [s.value for s in Status if s.value != "reached"]
+    seen = {s for g in groups for s in g.statuses}
+    return ["reached"] + [s for s in order[1:] if s in seen] + sorted(seen - set(order))
+
+
 def table(groups: list[Group]) -> str:
-    """A markdown table: one line per planner configuration and map."""
+    """A markdown table: one line per planner configuration and map, a column per status."""
     noisy = any(g.noise for g in groups)
+    columns = status_columns(groups)
+    heads = ["unreachable ✓" if c == CORRECT_UNREACHABLE else c for c in columns]
     lines = ["| map | planner | " + ("noise | " if noisy else "") + "runs | success "
-             "| median ÷ opt | p90 ÷ opt | failures | planning / step (ms) |",
-             "|---|---|" + ("---|" if noisy else "") + "---:|---:|---:|---:|---|---:|"]
+             "| median ÷ opt | p90 ÷ opt | " + " | ".join(heads) + " | planning / step (ms) |",
+             "|---|---|" + ("---|" if noisy else "") + "---:|---:|---:|---:|"
+             + "---:|" * len(columns) + "---:|"]
     ordered = sorted(groups, key=lambda g: (g.map, g.config, g.noise))
     for g in ordered + sorted(pooled(groups), key=lambda g: (g.config, g.noise)):
-        fails = ", ".join(f"{s} {n}" for s, n in sorted(g.statuses.items())
-                          if s not in ("reached", CORRECT_UNREACHABLE))
+        counts = " | ".join(str(g.statuses.get(c, 0)) for c in columns)
         noise = f"{g.noise or 'none'} | " if noisy else ""
         lines.append(f"| {g.map} | {g.config} | {noise}{g.runs} | {100 * g.success:.1f} % "
-                     f"| {_f(g.quantile(0.5))} | {_f(g.quantile(0.9))} | {fails or '-'} "
+                     f"| {_f(g.quantile(0.5))} | {_f(g.quantile(0.9))} | {counts} "
                      f"| {_f(1e3 * g.step_time, 4)} |")
     return "\n".join(lines)
 
