@@ -1,0 +1,68 @@
+"""Per-run set-up of a 1,000-obstacle world: without the world cache, and with it.
+
+A plain script, not a test: machines are shared and noisy, so compare the
+figures printed by one run, not absolute figures across runs.
+
+    python benchmarks/world_setup.py [--obstacles 1000] [--repeat 15]
+
+Each figure is the median over ``--repeat`` calls of ``nspmr.simulate(scen,
+"nspmr", max_steps=1)``: everything a run does before its loop (argument
+checks, the planner, the step bound, the world) plus a single step.  Rows:
+
+* before (cache off): ``nspmr.sim.worlds.set_cache_size(0)``, so every run
+  builds its world again, as release 0.1 did;
+* after, same scenario: the cache on, the same ``Scenario`` object run again
+  (a sweep of planners over one world);
+* after, equal copy: the cache on, the scenario generated again, so the
+  obstacles are new objects with equal content and the world is found by its
+  digest (every ``.scen`` row of one map, every worker's own copy).
+
+The first run with the cache on builds the world and is not in the medians.
+"""
+
+from __future__ import annotations
+
+import argparse
+import statistics
+import time
+
+import nspmr
+from nspmr.scenarios.generate import random_polygons
+from nspmr.sim import worlds
+
+
+def median_ms(make, repeat: int) -> float:
+    times = []
+    for _ in range(repeat):
+        scen = make()
+        t0 = time.perf_counter()
+        nspmr.simulate(scen, "nspmr", max_steps=1)
+        times.append(time.perf_counter() - t0)
+    return 1e3 * statistics.median(times)
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--obstacles", type=int, default=1000)
+    ap.add_argument("--repeat", type=int, default=15)
+    a = ap.parse_args(argv)
+    scen = random_polygons(a.obstacles, seed=1)
+    nspmr.simulate(scen, "nspmr", max_steps=1)       # compile the kernels once
+    edges = sum(len(p) for p in scen.obstacles)
+    print(f"random_polygons({a.obstacles}, seed=1): {len(scen.obstacles)} obstacles, "
+          f"{edges} edges; median of {a.repeat} runs of simulate(..., max_steps=1)")
+    worlds.set_cache_size(0)
+    before = median_ms(lambda: scen, a.repeat)
+    worlds.set_cache_size(worlds.MAX_WORLDS)
+    nspmr.simulate(scen, "nspmr", max_steps=1)       # the first run builds the world
+    same = median_ms(lambda: scen, a.repeat)
+    copy = median_ms(lambda: random_polygons(a.obstacles, seed=1), a.repeat)
+    print(f"  before (cache off)          {before:8.2f} ms")
+    print(f"  after, same scenario        {same:8.2f} ms   ({before / same:.0f}x less)")
+    print(f"  after, equal copy (digest)  {copy:8.2f} ms   ({before / copy:.0f}x less)")
+    print(f"  cache: {worlds.cache_info()}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
