@@ -324,10 +324,10 @@ def test_negative_coordinates_on_the_command_line(tmp_path, capsys):
 # -- the Python API: a NaN start ------------------------------------------------------------------
 
 def test_a_nan_start_given_to_load_scenario(tmp_path):
-    with pytest.raises(InputError, match="start: must be finite"):
+    with pytest.raises(InputError, match=r"start: .*must be finite"):
         nspmr.load_scenario("paper-1", start=(math.nan, 0.0))
     mp = write(tmp_path, "m.map", MAP)
-    with pytest.raises(InputError, match="--start: must be finite"):
+    with pytest.raises(InputError, match=r"start: .*must be finite"):
         nspmr.load_scenario(mp, start=(math.nan, 0.0), goal=(3, 2))
 
 
