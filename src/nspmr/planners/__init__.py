@@ -11,6 +11,7 @@ from .bug1 import Bug1
 from .bug2 import Bug2
 from .distbug import DistBug
 from .dstar_lite import DStarLite
+from .field_dstar import FieldDStar
 from .fuzzy import Fuzzy
 from .nspmr import NSPMR
 from .nspmr_m import NSPMRM
@@ -20,7 +21,7 @@ from .visbug import VisBug
 
 PLANNERS: dict[str, type[Planner]] = {
     cls.name: cls for cls in (NSPMR, NSPMRM, Bug1, Bug2, TangentBug, DistBug, VisBug, PointBug,
-                              Fuzzy, DStarLite)}
+                              Fuzzy, DStarLite, FieldDStar)}
 
 
 def make_planner(name: str, **options) -> Planner:
@@ -34,4 +35,4 @@ def make_planner(name: str, **options) -> Planner:
 
 __all__ = ["Action", "Event", "Planner", "PLANNERS", "make_planner", "NSPMR", "NSPMRM", "Bug1",
            "Bug2",
-           "TangentBug", "DistBug", "VisBug", "PointBug", "Fuzzy", "DStarLite"]
+           "TangentBug", "DistBug", "VisBug", "PointBug", "Fuzzy", "DStarLite", "FieldDStar"]

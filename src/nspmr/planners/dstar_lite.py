@@ -210,7 +210,8 @@ class DStarLite(IncrementalSearch, Planner):
         for i in range(math.floor(gx) - 1, math.ceil(gx) + 2):
             for j in range(math.floor(gy) - 1, math.ceil(gy) + 2):
                 if math.hypot(i - gx, j - gy) <= SQRT2 + _EPS:
-                    self.goal_cells[vertex(i, j)] = max(1, round(octile_cost(i - gx, j - gy)))
+                    self.goal_cells[vertex(i, j)] = max(1, round(self.goal_edge_cost(i - gx,
+                                                                             j - gy)))
         self.blocked: set[int] = set()                 # cells known blocked
         # cell -> bit mask of the directions its known-blocked neighbours leave open
         # (absent: all 8 open)
@@ -231,6 +232,11 @@ class DStarLite(IncrementalSearch, Planner):
         self.initialize(GOAL)
         self.counts.update({"moves": 0, "edges_cut": 0, "goal_edges_cut": 0,
                             "vertex_hits_ignored": 0})
+
+    @staticmethod
+    def goal_edge_cost(dx: float, dy: float) -> float:
+        """The cost of the last edge, from a goal cell's centre to the goal: octile."""
+        return octile_cost(dx, dy)
 
     def stats(self) -> dict:
         cost = self.rhs.get(self.s_start, INF)
@@ -294,6 +300,15 @@ class DStarLite(IncrementalSearch, Planner):
             blocked, cut = self.blocked, self.goal_cut
             return [(c, w) for c, w in self.goal_cells.items()
                     if c not in blocked and c not in cut]
+        m = self.open_mask(u)
+        out = [(u + d, c) for d, c in _STEPS[m]] if m else []
+        w = self.goal_cells.get(u)
+        if w is not None and u not in self.goal_cut and u not in self.blocked:
+            out.append((GOAL, w))
+        return out
+
+    def open_mask(self, u: int) -> int:
+        """The bit mask of the directions k with c(u, u + DN[k]) finite (u a cell)."""
         i0, j0, i1, j1 = self.box
         i, j = divmod(u, W)
         i, j = i - OFF, j - OFF
@@ -301,7 +316,7 @@ class DStarLite(IncrementalSearch, Planner):
         if not (i0 < i < i1 and j0 < j < j1):
             # on the box's ring or outside it: drop the directions that leave the box
             if not (i0 <= i <= i1 and j0 <= j <= j1):
-                return []                               # not a vertex (outside the box)
+                return 0                                # not a vertex (outside the box)
             if i == i1:
                 m &= ~_EAST
             if i == i0:
@@ -313,11 +328,7 @@ class DStarLite(IncrementalSearch, Planner):
         cut = self.cut.get(u)
         if cut:
             m &= ~cut
-        out = [(u + d, c) for d, c in _STEPS[m]]
-        w = self.goal_cells.get(u)
-        if w is not None and u not in self.goal_cut and u not in self.blocked:
-            out.append((GOAL, w))
-        return out
+        return m
 
     def close(self, b: int) -> None:
         """Cell b is now known blocked: close its edges and the diagonals past its corners."""
@@ -388,6 +399,11 @@ class DStarLite(IncrementalSearch, Planner):
 
     def learn(self, cells=(), edges=(), goal_edge=None) -> None:
         """Edge costs changed: blocked cells, cut edges, a cut goal edge; then replan."""
+        self.change_costs(cells, edges, goal_edge)
+        self.compute_shortest_path()
+
+    def change_costs(self, cells=(), edges=(), goal_edge=None) -> None:
+        """Fig. 4's scan and update of changed edge costs (k_m, then rhs of each edge's tail)."""
         self.move_start()                               # k_m += h(s_last, s_start)
         # every directed edge whose cost may change, with its old cost c_old
         old: dict[tuple, float] = {}
@@ -453,7 +469,6 @@ class DStarLite(IncrementalSearch, Planner):
             if c_old == INF and g.get(v, INF) == INF:
                 continue        # c(u, v) cannot drop below inf, nor lower rhs(u): no change
             self.update_edge(u, v, c_old, cost(u, v))
-        self.compute_shortest_path()
 
     @staticmethod
     def entering(old, new) -> list[int]:
