@@ -36,7 +36,14 @@ profile is the first list below, taken on rows 100 and 500 of each map, 1,320 st
      as such without calling ``cost``, and an edge whose old cost and far-end g are both
      infinite cannot change any rhs, so its new cost is not computed either.
 * What is left (see ``--profile``) is the core itself: the lazy heap, ``calculate_key``
-  and the dict look-ups of g and rhs, i.e. pure-Python bookkeeping of Fig. 4.
+  and the dict look-ups of g and rhs, i.e. pure-Python bookkeeping of Fig. 4: per step
+  about 150 ``calculate_key`` calls, 70 heap pushes and 1,400 dict look-ups.
+
+Result (one run, ``--rows 8``, 5,567 steps, on the shared machine under a load of about
+15): the planner 1.31x and the whole run 1.28x fewer CPU microseconds per step than 0.1,
+trajectories identical.  Issue 13's goal of 3x is not met; it would need a compiled core
+(numba over flat arrays of the box, reproducing 0.1's tie order in U exactly), which is
+not written.
 """
 
 from __future__ import annotations

@@ -7,10 +7,10 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import nspmr
-from nspmr.planners import PLANNERS, FieldDStar
+from nspmr.planners import PLANNERS
+from nspmr.planners._field_dstar import PAIRS, FieldDStar
 from nspmr.planners.dstar_lite import AXIS, DIAG, DN, INF
 from nspmr.planners.dstar_lite import vertex as V
-from nspmr.planners.field_dstar import PAIRS
 from nspmr.world.maps import load_movingai_scen
 
 from helpers import DEV_PAIRS, assert_collision_free, requires_movingai
@@ -18,11 +18,10 @@ from helpers import DEV_PAIRS, assert_collision_free, requires_movingai
 REACHED = nspmr.Status.REACHED
 
 
-def test_field_dstar_is_registered_beside_dstar_lite():
-    assert PLANNERS["field-dstar"] is FieldDStar
-    from nspmr.evaluation.reproduce import NOT_IN_PAPER, jobs
-    assert "field-dstar" in NOT_IN_PAPER
-    assert any(j.planner == "field-dstar" and j.scenario == "paper-1" for j in jobs())
+def test_field_dstar_is_not_registered_yet():
+    """Not in PLANNERS until it is fast enough for paper-1 (see docs/search.md): every
+    registered planner runs paper-1 in the tests."""
+    assert "field-dstar" not in PLANNERS and FieldDStar.name == "field-dstar"
 
 
 @settings(max_examples=60)
@@ -71,7 +70,8 @@ def test_on_the_small_dev_maps_field_dstar_reaches_every_goal_and_is_shorter_on_
     fd, dl = [], []
     for m, s, row in _sample():
         scen = nspmr.load_scenario(m, scen=s, row=row)
-        r = nspmr.simulate(scen, "field-dstar")
+        r = nspmr.simulate(scen, FieldDStar(step=scen.robot.step,
+                                            sensor_range=scen.sensor_range))
         assert r.status is REACHED, (m, row, r.message)
         assert_collision_free(scen, r)
         fd.append(r.path_length)

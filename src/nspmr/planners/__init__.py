@@ -11,7 +11,6 @@ from .bug1 import Bug1
 from .bug2 import Bug2
 from .distbug import DistBug
 from .dstar_lite import DStarLite
-from .field_dstar import FieldDStar
 from .fuzzy import Fuzzy
 from .nspmr import NSPMR
 from .nspmr_m import NSPMRM
@@ -21,7 +20,7 @@ from .visbug import VisBug
 
 PLANNERS: dict[str, type[Planner]] = {
     cls.name: cls for cls in (NSPMR, NSPMRM, Bug1, Bug2, TangentBug, DistBug, VisBug, PointBug,
-                              Fuzzy, DStarLite, FieldDStar)}
+                              Fuzzy, DStarLite)}
 
 
 def make_planner(name: str, **options) -> Planner:
@@ -35,4 +34,4 @@ def make_planner(name: str, **options) -> Planner:
 
 __all__ = ["Action", "Event", "Planner", "PLANNERS", "make_planner", "NSPMR", "NSPMRM", "Bug1",
            "Bug2",
-           "TangentBug", "DistBug", "VisBug", "PointBug", "Fuzzy", "DStarLite", "FieldDStar"]
+           "TangentBug", "DistBug", "VisBug", "PointBug", "Fuzzy", "DStarLite"]

@@ -33,10 +33,12 @@ is one int, its *id* ``(i + OFF) * W + (j + OFF)`` (``vertex``/``ij``), so that
 neighbours are an addition away and g, rhs, U and the sets of blocked and
 visited cells hash ints, not tuples; the goal vertex is ``GOAL`` = -1.  The cut
 edges are a bit mask of directions per cell.  ``succ(u)`` lists u's finite
-edges at once (8 set look-ups for the 8 neighbours, the diagonals' side cells
-read from them), where 0.1 called ``cost(u, v)`` once per neighbour; ``cost``
-stays as the one-edge definition that ``learn`` and ``choose`` use, and a test
-checks that the two agree.  Ids order like (i, j) tuples, so every sorted
+edges at once from a bit mask of open directions per cell (``open_dirs``,
+updated by ``close`` when a cell is found blocked), where 0.1 called
+``cost(u, v)`` once per neighbour, re-deriving side cells from the blocked set;
+``cost`` stays as the one-edge definition that ``learn`` and ``choose`` use, and
+a test checks that the two agree.  The cells entering the box had infinite
+edge costs: only their edges that can lower an rhs are recorded (``learn``).  Ids order like (i, j) tuples, so every sorted
 list, and with it every tie in U, is in 0.1's order.
 
 What makes it ours (the source assumes a grid robot that sees its 8

@@ -1,5 +1,12 @@
 """Field D* (Ferguson & Stentz): D* Lite's incremental keys with interpolated, any-angle costs.
 
+Status: private and not registered in ``PLANNERS`` (so not in ``nspmr list``, ``bench``
+or ``reproduce``) until it is faster: on ``paper-1`` (a 254 x 254-cell search box) it
+made 52 steps in 228,000 expansions, and on the unreachable ``corridor`` it took 15.6 s
+of CPU time against D* Lite's 0.1 s (interpolated g values rise in small increments
+when a region is cut off, so the under-consistent repair takes many rounds).  Use it
+from Python: ``nspmr.simulate(scenario, FieldDStar(step=..., sensor_range=...))``.
+
 Source: D. Ferguson and A. Stentz, "The Field D* algorithm for improved path planning
 and replanning in uniform and non-uniform cost environments", Journal of Field Robotics
 23(2) (2006) 79-101 (Fig. 5 ``ComputeCost``, Fig. 6 the algorithm, sec. 4 path
