@@ -66,7 +66,7 @@ def test_planners_never_import_the_world(path):
 
 
 def test_every_registered_planner_lives_in_its_own_module():
-    shared = {"__init__", "base", "boundary"}
+    shared = {"__init__", "base", "boundary", "options", "registry"}
     files = {p.stem for p in (SRC / "planners").glob("*.py")} - shared
     files |= {p.name for p in (SRC / "planners").iterdir() if (p / "__init__.py").is_file()}
     files = {f for f in files if not f.startswith("_")}

@@ -144,7 +144,7 @@ def test_dask_local_cluster_gives_the_local_results(tmp_path):
     local, dask = str(tmp_path / "local.sqlite"), str(tmp_path / "dask.sqlite")
     b.bench(local, tasks, workers=2, progress=False)
     counts = b.bench(dask, tasks, workers=2, dask="local", progress=False)
-    assert counts == {"total": 10, "skipped": 0, "ran": 10}
+    assert (counts.total, counts.skipped, counts.ran, counts.elsewhere) == (10, 0, 10, 0)
     assert rows(dask) == rows(local)
 
 
@@ -194,3 +194,242 @@ def test_suites_are_labelled_by_the_reference_planner(tmp_path):
         got = c.execute("SELECT map, row, reachable, optimal_length FROM runs").fetchall()
     assert {(m, r) for m, r, *_ in got} == {("indoor-s1", k) for k in range(3)}
     assert all(reach == 1 and opt > 0 for _, _, reach, opt in got)
+
+
+# -- experiments, schema, claims, timeouts (issue 10 items 4 and 11, issue 11 item 6) ---------
+
+def _bench(db, *more, name=None):
+    argv = ["bench", "--scenario", "paper-1", "--scenario", "walled-goal", "-p", "bug2",
+            "--db", db, "--no-progress", "--workers", "1", *more]
+    return main(argv + (["--name", name] if name else []))
+
+
+def test_experiments_are_separate_and_resumes_are_recorded(tmp_path, capsys):
+    db = str(tmp_path / "e.sqlite")
+    assert _bench(db, name="a") == 0
+    assert "2 run now, 0 already stored" in capsys.readouterr().out
+    assert _bench(db, name="b") == 0                 # another experiment: runs again, in full
+    assert "2 run now, 0 already stored" in capsys.readouterr().out
+    assert _bench(db, "--max-steps", "100000", name="a") == 0  # a resume of a (another key)
+    capsys.readouterr()
+    with sqlite3.connect(db) as c:
+        per = dict(c.execute("SELECT e.name, count(*) FROM runs r JOIN experiments e "
+                             "ON e.id = r.experiment_id GROUP BY e.name").fetchall())
+        commands = dict(c.execute("SELECT name, command FROM experiments").fetchall())
+        resumes = c.execute("SELECT e.name, r.command FROM resumes r JOIN experiments e "
+                            "ON e.id = r.experiment_id").fetchall()
+    assert per == {"a": 4, "b": 2}
+    assert "--max-steps" not in commands["a"]        # the first command is kept
+    assert len(resumes) == 1 and resumes[0][0] == "a" and "--max-steps" in resumes[0][1]
+    assert main(["report", db, "--name", "b"]) == 0
+    out = capsys.readouterr().out
+    assert "| paper-1 | bug2 |" in out and "a/" not in out and "b/" not in out
+    assert main(["report", db]) == 0                 # all experiments, each labelled
+    out = capsys.readouterr().out
+    assert "| paper-1 | a/bug2 |" in out and "| paper-1 | b/bug2 |" in out
+    assert main(["report", db, "--name", "c"]) == 2
+    assert "no experiment named 'c' (experiments: a, b)" in capsys.readouterr().err
+    csv_path = str(tmp_path / "e.csv")
+    assert main(["report", db, "--name", "a", "--csv", csv_path]) == 0
+    with open(csv_path) as f:
+        got = list(csv.DictReader(f))
+    assert len(got) == 4 and {r["experiment"] for r in got} == {"a"}
+
+
+def test_a_new_database_carries_its_schema_version(tmp_path):
+    db = str(tmp_path / "v.sqlite")
+    b.Store(db).close()
+    with sqlite3.connect(db) as c:
+        assert c.execute("SELECT value FROM meta WHERE key = 'schema_version'").fetchone() == (
+            str(b.SCHEMA_VERSION),)
+
+
+# the layout nspmr 0.1 wrote (release ea8e2b4, src/nspmr/bench.py), to test the migration
+V01 = """
+CREATE TABLE experiments (id INTEGER PRIMARY KEY, name TEXT NOT NULL UNIQUE,
+    created_at TEXT NOT NULL, updated_at TEXT NOT NULL, nspmr_version TEXT NOT NULL,
+    python TEXT NOT NULL, host TEXT NOT NULL, command TEXT NOT NULL);
+CREATE TABLE planner_configs (id INTEGER PRIMARY KEY, key TEXT NOT NULL UNIQUE,
+    planner TEXT NOT NULL, options TEXT NOT NULL, sensor_range REAL);
+CREATE TABLE runs (id INTEGER PRIMARY KEY,
+    experiment_id INTEGER NOT NULL REFERENCES experiments(id),
+    config_id INTEGER NOT NULL REFERENCES planner_configs(id), task_key TEXT NOT NULL UNIQUE,
+    map TEXT NOT NULL, row INTEGER NOT NULL, source TEXT NOT NULL, seed INTEGER NOT NULL,
+    reachable INTEGER, status TEXT NOT NULL, path_length REAL, optimal_length REAL,
+    steps INTEGER, planning_time_s REAL, travel_time_s REAL, sensor_rays INTEGER,
+    sensor_range REAL, step REAL, noise TEXT NOT NULL, wall_time_s REAL, message TEXT,
+    finished_at TEXT NOT NULL);
+CREATE INDEX runs_by_config ON runs (config_id, map);
+"""
+
+
+def test_a_0_1_database_is_migrated_and_resumes(tmp_path, capsys):
+    db = str(tmp_path / "old.sqlite")
+    (task,) = b.make_tasks(b.scenario_tasks("paper-1"), ["bug2"])
+    with sqlite3.connect(db) as c:
+        c.executescript(V01)
+        c.execute("INSERT INTO experiments VALUES (1, 'bench', 't', 't', '0.1.0', '3.11', 'h', "
+                  "'nspmr bench --scenario paper-1 -p bug2')")
+        c.execute("INSERT INTO planner_configs VALUES (1, '[\"bug2\", \"{}\", null]', 'bug2', "
+                  "'{}', NULL)")
+        c.execute("INSERT INTO runs (experiment_id, config_id, task_key, map, row, source, seed, "
+                  "reachable, status, path_length, steps, noise, finished_at) VALUES (1, 1, ?, "
+                  "'paper-1', 0, 'paper-1', 0, 1, 'reached', 40.5, 300, '{}', 't')", (task.key,))
+    assert main(["report", db]) == 0                 # read as it is
+    assert "| paper-1 | bug2 | 1 |" in capsys.readouterr().out
+    assert main(["bench", "--scenario", "paper-1", "-p", "bug2", "--db", db,
+                 "--no-progress"]) == 0
+    assert "0 run now, 1 already stored" in capsys.readouterr().out
+    with sqlite3.connect(db) as c:
+        assert c.execute("SELECT value FROM meta WHERE key='schema_version'").fetchone() == ("2",)
+        assert c.execute("SELECT nspmr_version, planner_version, path_length FROM runs"
+                         ).fetchall() == [("0.1.0", "0.1.0", 40.5)]
+        assert c.execute("SELECT version FROM planner_configs").fetchall() == [("0.1.0",)]
+
+
+def test_a_newer_or_foreign_database_is_refused_with_one_line(tmp_path, capsys):
+    newer = str(tmp_path / "newer.sqlite")
+    b.Store(newer).close()
+    with sqlite3.connect(newer) as c:
+        c.execute("UPDATE meta SET value = '99' WHERE key = 'schema_version'")
+    foreign = str(tmp_path / "foreign.sqlite")
+    with sqlite3.connect(foreign) as c:
+        c.execute("CREATE TABLE runs (id INTEGER, athlete TEXT, km REAL)")
+        c.execute("INSERT INTO runs VALUES (1, 'x', 5.0)")
+    for db, needle in ((newer, "written by a newer nspmr"),
+                       (foreign, "not an nspmr bench database")):
+        for argv in (["report", db], ["bench", "--scenario", "paper-1", "-p", "bug2", "--db", db,
+                                      "--no-progress"]):
+            assert main(argv) == 2
+            err = capsys.readouterr().err.strip().splitlines()
+            assert len(err) == 1 and err[0].startswith(f"error: {db}: ") and needle in err[0], err
+
+
+def test_a_resume_with_another_version_is_refused(tmp_path, capsys):
+    db = str(tmp_path / "m.sqlite")
+    assert _bench(db) == 0
+    with sqlite3.connect(db) as c:
+        c.execute("UPDATE runs SET nspmr_version = '0.0.9'")
+        c.execute("UPDATE planner_configs SET version = '0.0.9'")
+    capsys.readouterr()
+    assert _bench(db) == 2
+    err = capsys.readouterr().err
+    assert "would mix" in err and "0.0.9" in err and "--name" in err
+    with sqlite3.connect(db) as c:
+        assert c.execute("SELECT count(*) FROM runs").fetchone() == (2,)
+    assert _bench(db, name="new") == 0              # a new experiment is fine
+
+
+def test_claims_of_live_and_dead_processes(tmp_path):
+    db = str(tmp_path / "c.sqlite")
+    store = b.Store(db)
+    exp = store.experiment("x", "cmd")
+    host = __import__("socket").gethostname()
+    dead, live = f"{host}:999999999", f"{host}:{os.getppid()}"
+    assert store.claim(exp, ["k1", "k2"], me=dead) == (["k1", "k2"], 0, 0)
+    assert store.claim(exp, ["k3"], me=live) == (["k3"], 0, 0)
+    mine, stored, held = store.claim(exp, ["k1", "k2", "k3"])
+    assert (mine, stored, held) == (["k1", "k2"], 0, 1)     # the dead one's are taken over
+    store.close()
+
+
+def test_a_suite_too_big_is_refused_at_once(capsys):
+    t0 = time.perf_counter()
+    assert main(["bench", "--suite", "indoor:1000000000", "--db", "x.sqlite"]) == 2
+    assert time.perf_counter() - t0 < 5
+    err = capsys.readouterr().err.strip()
+    assert err.startswith("error: indoor:1000000000: --suite: ") and "100,000" in err
+    assert main(["bench", "--suite", "indoor:100000", "--seeds", "100", "--noise",
+                 "range_sigma=0.1", "--db", "x.sqlite"]) == 2
+    assert "at most 2,000,000" in capsys.readouterr().err
+
+
+def test_timeouts_are_stored_reported_apart_and_run_again(tmp_path, capsys):
+    db = str(tmp_path / "t.sqlite")
+    argv = ["bench", "--scenario", "office", "-p", "tangentbug", "--db", db, "--no-progress",
+            "--workers", "1", "--timeout", "0.001"]
+    assert main(argv) == 0
+    assert "1 run now (1 stopped by --timeout)" in capsys.readouterr().out
+    with sqlite3.connect(db) as c:
+        assert c.execute("SELECT status, message FROM runs").fetchall() == [
+            ("timeout", "stopped by --timeout after 0.001 s")]
+    assert main(["report", db]) == 0
+    out = capsys.readouterr().out
+    assert "| failures | timeout |" in out and "| - | 1 |" in out
+    assert main(argv + ["--keep-timeouts"]) == 0
+    assert "0 run now, 1 already stored" in capsys.readouterr().out
+    assert main(argv[:-1] + ["600"]) == 0             # run again, now within its bound
+    assert "1 run now, 0 already stored" in capsys.readouterr().out
+    with sqlite3.connect(db) as c:
+        ((status,),) = c.execute("SELECT status FROM runs").fetchall()
+    assert status != "timeout"
+
+
+def _session_processes(sid):
+    out = []
+    for d in os.listdir("/proc"):
+        if d.isdigit():
+            try:
+                with open(f"/proc/{d}/stat") as f:
+                    fields_ = f.read().rsplit(")", 1)[1].split()
+            except OSError:
+                continue
+            if int(fields_[3]) == sid and fields_[0] != "Z":
+                out.append(int(d))
+    return out
+
+
+@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="reads /proc")
+def test_sigkill_of_bench_leaves_no_worker_behind(tmp_path):
+    db = str(tmp_path / "k.sqlite")
+    argv = [sys.executable, "-m", "nspmr", "bench", "--suite", "indoor:40:3", "-p",
+            "nspmr,bug2", "--db", db, "--workers", "2", "--no-progress"]
+    proc = subprocess.Popen(argv, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+                            start_new_session=True)
+    try:
+        deadline = time.time() + 120
+        while time.time() < deadline and len(_session_processes(proc.pid)) < 3:
+            time.sleep(0.1)
+        while time.time() < deadline:             # the workers are at work
+            try:
+                if os.path.exists(db) and len(rows(db)) >= 2:
+                    break
+            except sqlite3.OperationalError:
+                pass
+            time.sleep(0.1)
+        assert len(_session_processes(proc.pid)) >= 3, "the workers never started"
+        os.kill(proc.pid, signal.SIGKILL)          # the parent only
+        proc.wait()
+        t0 = time.time()
+        while time.time() - t0 < 5 and _session_processes(proc.pid):
+            time.sleep(0.1)
+        left = _session_processes(proc.pid)
+        assert not left, f"processes left {time.time() - t0:.1f} s after SIGKILL: {left}"
+    finally:
+        for pid in _session_processes(proc.pid):
+            os.kill(pid, signal.SIGKILL)
+
+
+@requires_movingai
+def test_two_writers_share_the_work_and_print_true_counts(tmp_path):
+    db = str(tmp_path / "two.sqlite")
+    argv = [sys.executable, "-m", "nspmr", "bench", "--map", ROOM[0], "--scen", ROOM[1],
+            "--planners", "nspmr,bug2", "--limit", "40", "--db", db, "--workers", "1",
+            "--no-progress"]
+    b.Store(db).close()
+    procs = [subprocess.Popen(argv, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+             for _ in range(2)]
+    outs = [p.communicate(timeout=600) for p in procs]
+    assert all(p.returncode == 0 for p in procs), outs
+    ran = []
+    for out, _ in outs:
+        line = out.strip().splitlines()[-1]
+        numbers = [int(n) for n in __import__("re").findall(r"(\d+) (?:run now|already|being|in)",
+                                                            line)]
+        assert sum(numbers[:-1]) == numbers[-1] == 80, line
+        ran.append(numbers[0])
+    assert sum(ran) == 80 and min(ran) > 0, outs
+    final = rows(db)
+    assert len(final) == 80 and len({k for k, *_ in final}) == 80
+    with sqlite3.connect(db) as c:
+        assert c.execute("SELECT count(*) FROM claims").fetchone() == (0,)

@@ -162,7 +162,7 @@ def test_bad_scenario_files(case, tmp_path, capsys):
     (["run", "paper-1", "--plot", "out.jpeg2000"], "unknown image extension"),
     (["run", "paper-1", "-o", "nonsense"], "KEY=VALUE"),
     (["run", "paper-1", "-o", "wings=2"], "wings"),
-    (["run", "paper-1", "-o", "rule_i=maybe"], "rule_i must be a bool"),
+    (["run", "paper-1", "-o", "rule_i=maybe"], "nspmr: rule_i: must be true or false"),
     (["run", "paper-1", "-p", "bug1", "-o", "standoff=-1"], "standoff"),
     (["run", "paper-1", "-p", "bug2", "-o", "turn=up"], "turn"),
     (["run", "paper-1", "-p", "nspmr", "-o", "rays=16"], "8 lattice rays"),

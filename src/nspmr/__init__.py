@@ -23,15 +23,30 @@ from nspmr._version import __version__
 from nspmr.api import default_max_steps, load_scenario, simulate
 from nspmr.core import (Action, InputError, NspmrError, Observation, ScenarioError, SensorConfig,
                         Status)
-from nspmr.planners import PLANNERS, Planner, make_planner
+from nspmr.planners import PLANNERS, Planner, PlannerConfig, make_planner, register_planner
+from nspmr.planners.registry import load_plugins as _load_plugins
 from nspmr.scenarios.spec import Scenario
 from nspmr.sim.result import Result
 from nspmr.world.polygon import PolygonWorld
 
 _moved.install()
 
+
+def check_planner(cls, **kwargs):
+    """Check that a planner class follows the planner contract; see
+    :func:`nspmr.evaluation.conformance.check_planner`."""
+    from nspmr.evaluation.conformance import check_planner as check
+
+    return check(cls, **kwargs)
+
+
+# the planners of installed plugins (entry-point group "nspmr.planners"); last, so that a
+# plugin may import anything from nspmr
+_load_plugins()
+
 __all__ = [
     "__version__", "load_scenario", "simulate", "default_max_steps", "Scenario", "ScenarioError",
     "Result", "Status", "Observation", "SensorConfig", "Planner", "Action", "PLANNERS",
-    "make_planner", "PolygonWorld", "NspmrError", "InputError",
+    "make_planner", "PolygonWorld", "NspmrError", "InputError", "PlannerConfig",
+    "register_planner", "check_planner",
 ]

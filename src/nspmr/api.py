@@ -10,7 +10,7 @@ from dataclasses import replace
 from nspmr.world import maps
 from nspmr.sim.noise import Noise
 from nspmr.core.observation import Point
-from .planners import Planner, make_planner
+from .planners import Planner, PlannerConfig, make_planner
 from nspmr.sim.result import Result
 from nspmr.scenarios.spec import Robot, Scenario, ScenarioError, read_scenario, validate_placement
 from nspmr.sim.simulator import Run, run
@@ -154,15 +154,16 @@ def simulate(scenario: Scenario | str | os.PathLike, planner: str | Planner = "n
     """Run one planner on one scenario and return its :class:`Result`.
 
     ``scenario`` is a :class:`Scenario`, a built-in name or a YAML path.
-    ``planner`` is a registered name (``nspmr.PLANNERS``) or a ready
-    :class:`Planner` instance.  ``sensor_range``, ``step`` and ``noise``
+    ``planner`` is a registered name (``nspmr.PLANNERS``), a configuration
+    (``"nspmr:forget_after=5"`` or a :class:`PlannerConfig`, whose options win
+    over keyword options) or a ready :class:`Planner` instance.  ``sensor_range``, ``step`` and ``noise``
     override the scenario's; further keyword arguments are the planner's own
     options.  ``goal_tolerance`` defaults to 1e-6 m, or 0.25 m with odometry
     noise.
     """
     scen = scenario if isinstance(scenario, Scenario) else load_scenario(scenario)
     scen = scen.with_overrides(step=step, sensor_range=sensor_range)
-    if isinstance(planner, str):
+    if isinstance(planner, (str, PlannerConfig)):
         rays = options.pop("rays", scen.sensor_rays)
         planner = make_planner(planner, step=scen.robot.step, sensor_range=scen.sensor_range,
                                rays=rays, **options)

@@ -11,18 +11,20 @@ from typing import Sequence
 
 from nspmr.cli.commands import COMMANDS
 from nspmr.cli.parser import UsageError, build_parser
-from nspmr.core.errors import ScenarioError
+from nspmr.core.errors import InputError
 
 
 def main(argv: Sequence[str] | None = None) -> int:
     parser = build_parser()
     try:
+        argv = list(sys.argv[1:] if argv is None else argv)
         args = parser.parse_args(argv)
+        args.argv = argv
         if args.command is None:
             parser.print_help()
             return 2
         return COMMANDS[args.command](args)
-    except (UsageError, ScenarioError) as e:
+    except (UsageError, InputError) as e:
         print(f"error: {e}", file=sys.stderr)
         return 2
     except BrokenPipeError:

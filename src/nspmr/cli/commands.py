@@ -11,19 +11,19 @@ import sys
 from nspmr._version import __version__
 from nspmr.api import simulate
 from nspmr.cli.parser import UsageError, _load, _option, _positive_float
-from nspmr.planners import PLANNERS
+from nspmr.planners import PLANNERS, PlannerConfig
 from nspmr.scenarios.spec import Scenario
 from nspmr.sim.result import Result
 
 
-def _planner_names(text: str) -> list[str]:
-    names = [n.strip() for n in text.split(",") if n.strip()]
-    if not names:
-        raise UsageError("--planners: give at least one planner name")
-    for n in names:
-        if n not in PLANNERS:
-            raise UsageError(f"--planner: unknown planner {n!r} (known: {', '.join(PLANNERS)})")
-    return names
+def _configs(text: str, flag: str = "--planners") -> list[PlannerConfig]:
+    """Comma-separated ``NAME`` or ``NAME:KEY=VALUE:...`` configurations, each checked."""
+    out = [PlannerConfig.parse(spec, flag) for spec in text.split(",") if spec.strip()]
+    if not out:
+        raise UsageError(f"{flag}: give at least one planner name")
+    if len(set(out)) < len(out):
+        raise UsageError(f"{flag}: the same configuration is given twice")
+    return out
 
 
 def _check_plot_path(path: str | None) -> None:
@@ -39,12 +39,6 @@ def _check_plot_path(path: str | None) -> None:
     parent = os.path.dirname(os.path.abspath(path))
     if not os.path.isdir(parent):
         raise UsageError(f"{path}: --plot: directory {parent} does not exist")
-
-
-def _planner_options(name: str) -> list[str]:
-    from dataclasses import fields
-
-    return [f.name for f in fields(PLANNERS[name]) if f.init and f.name not in ("step", "sensor_range")]
 
 
 def _noise(args):
@@ -69,25 +63,14 @@ def _animate(args, scen: Scenario, results: list[Result]) -> None:
     print(f"wrote {args.animate} ({frames} frames)", file=sys.stderr)
 
 
-def _simulate(scen: Scenario, planner: str, args, inline: dict | None = None) -> Result:
-    """One run; ``inline`` holds the options of a ``NAME:KEY=VALUE`` spec, which
-    win over the ``--option`` ones."""
-    known = _planner_options(planner)
-    for key, _ in args.option:
-        if key not in known:
-            raise UsageError(f"--option {key}: {planner} has no such option "
-                             f"(its options: {', '.join(known)})")
+def _simulate(scen: Scenario, config: PlannerConfig, args) -> Result:
+    """One run; the options of a ``NAME:KEY=VALUE`` spec win over the ``--option`` ones."""
     noise = _noise(args)
-    options = {**dict(args.option), **(inline or {})}
-    try:
-        r = simulate(scen, planner, sensor_range=args.sensor_range, step=args.step,
-                     max_steps=args.max_steps, noise=noise,
-                     goal_tolerance=args.goal_tolerance, **options)
-    except (TypeError, ValueError) as e:
-        raise UsageError(f"{scen.source or scen.name}: {planner}: {e}") from None
-    if inline:
-        from nspmr.evaluation.report import config_label
-        r.planner = config_label(planner, json.dumps(inline), None)
+    full = config.with_text_options(args.option, "--option") if args.option else config
+    r = simulate(scen, full, sensor_range=args.sensor_range, step=args.step,
+                 max_steps=args.max_steps, noise=noise, goal_tolerance=args.goal_tolerance)
+    if config.options:
+        r.planner = config.label()
     return r
 
 
@@ -107,7 +90,7 @@ def _optimum_kind(scen: Scenario) -> str:
 def _cmd_run(args) -> int:
     from nspmr.evaluation.optimum import shortest_path
 
-    names = _planner_names(args.planner)
+    names = _configs(args.planner, "--planner")
     if len(names) != 1:
         raise UsageError("--planner: give one planner name (use 'nspmr compare' for several)")
     _check_plot_path(args.plot)
@@ -147,11 +130,11 @@ def _cmd_run(args) -> int:
 def _cmd_compare(args) -> int:
     from nspmr.evaluation.optimum import shortest_path
 
-    specs = _planner_specs(args.planners)
+    specs = _configs(args.planners)
     _check_plot_path(args.plot)
     _check_animation_path(args.animate)
     scen = _load(args)
-    results = [_simulate(scen, n, args, inline) for n, inline in specs]
+    results = [_simulate(scen, c, args) for c in specs]
     if args.animate:
         _animate(args, scen, results)
     opt = shortest_path(scen)
@@ -199,17 +182,19 @@ def _cmd_optimal(args) -> int:
 
 
 def _cmd_list(args) -> int:
-    from dataclasses import fields
-
+    from nspmr.planners.registry import ORIGINS, option_table, planner_version
     from nspmr.scenarios.catalogue import BUILTIN
 
     print("planners:")
     for name, cls in PLANNERS.items():
-        opts = [f"{f.name}={f.default!r}" for f in fields(cls)
-                if f.init and f.name not in ("step", "sensor_range")]
-        print(f"  {name:<10} {cls.reference}")
+        origin = ORIGINS.get(name, "registered")
+        where = "" if origin == "built-in" else f"  [{origin}]"
+        print(f"  {name:<10} {cls.reference}{where}")
+        opts = [f"{key}={default!r} ({kind})" for key, default, kind, _ in option_table(name)]
         if opts:
             print(f"  {'':<10} options: {', '.join(opts)}")
+        if origin != "built-in":
+            print(f"  {'':<10} version: {planner_version(name) or __version__}")
     print("scenarios:")
     for name, b in BUILTIN.items():
         print(f"  {name:<12} {b.description}")
@@ -260,54 +245,27 @@ def _cmd_reproduce(args) -> int:
     return 0
 
 
-def _planner_specs(text: str) -> list[tuple[str, dict]]:
-    """``name`` or ``name:key=value:key=value``, comma-separated."""
-    out = []
-    for spec in (p.strip() for p in text.split(",")):
-        if not spec:
-            continue
-        name, *items = spec.split(":")
-        _planner_names(name)
-        opts = {}
-        known = _planner_options(name)
-        for item in items:
-            key, value = _option(item)
-            if key not in known:
-                raise UsageError(f"--planners {spec}: {name} has no option {key} "
-                                 f"(its options: {', '.join(known)})")
-            opts[key] = value
-        out.append((name, opts))
-    if not out:
-        raise UsageError("--planners: give at least one planner name")
-    if len({json.dumps(c, sort_keys=True) for c in out}) < len(out):
-        raise UsageError("--planners: the same configuration is given twice")
-    return out
-
-
-def _bench_options(items: list[str], planners: list[str]) -> dict[str, dict]:
-    out: dict[str, dict] = {}
+def _bench_options(items: list[str], configs: list[PlannerConfig]) -> list[PlannerConfig]:
+    """``-o PLANNER.KEY=VALUE`` under each config of that planner (a config's own win)."""
+    by: dict[str, list[tuple[str, str]]] = {}
+    names = {c.name for c in configs}
     for item in items:
         name, dot, rest = item.partition(".")
         if not dot or name not in PLANNERS:
             raise UsageError(f"--option {item}: expected PLANNER.KEY=VALUE with a known planner")
-        if name not in planners:
+        if name not in names:
             raise UsageError(f"--option {item}: {name} is not among --planners")
-        key, value = _option(rest)
-        known = _planner_options(name)
-        if key not in known:
-            raise UsageError(f"--option {item}: {name} has no option {key} "
-                             f"(its options: {', '.join(known)})")
-        out.setdefault(name, {})[key] = value
-    return out
+        key, sep, value = rest.partition("=")
+        if not sep or not key.strip():
+            raise UsageError(f"--option {item}: expected PLANNER.KEY=VALUE")
+        by.setdefault(name, []).append((key.strip(), value))
+    return [c.with_text_options(by[c.name], "--option") if c.name in by else c for c in configs]
 
 
 def _cmd_bench(args) -> int:
     from nspmr.evaluation import bench as b
 
-    configs = _planner_specs(args.planners)
-    planners = [name for name, _ in configs]
-    options = _bench_options(args.option, planners)
-    configs = [(name, {**options.get(name, {}), **inline}) for name, inline in configs]
+    configs = _bench_options(args.option, _configs(args.planners))
     noises: list[dict | None] = [None]
     if args.noise:
         from nspmr.sim.noise import parse_noise
@@ -324,40 +282,43 @@ def _cmd_bench(args) -> int:
     if len(args.map) != len(args.scen):
         raise UsageError(f"--map and --scen go in pairs: got {len(args.map)} maps and "
                          f"{len(args.scen)} scenario files")
+    suites = [b.suite_tasks(su) for su in args.suite]        # the cheap checks first
     worlds = []
     for mp, sc in zip(args.map, args.scen):
         worlds += b.movingai_tasks(mp, sc, args.limit)
     for sc in args.scenario:
         worlds += b.scenario_tasks(sc)
-    for su in args.suite:
-        worlds += b.suite_tasks(su)
+    for su in suites:
+        worlds += su
     if not worlds:
         raise UsageError("nothing to run: give --map/--scen, --scenario or --suite")
-    tasks = b.make_tasks(worlds, configs, ranges, args.max_steps, noises, args.seeds)
-    from nspmr.planners import make_planner
-    for name, opts in configs:               # fail fast on a bad option value
-        try:
-            make_planner(name, **opts)
-        except (TypeError, ValueError) as e:
-            raise UsageError(f"--planners/--option: {name}: {e}") from None
-    store = b.Store(args.db)                 # check the database before any work
-    store.conn.close()
+    tasks = b.make_tasks(worlds, configs, ranges, args.max_steps, noises, args.seeds,
+                         timeout=args.timeout)
+    for config in configs:                   # fail fast on a value the planner refuses
+        config.build(step=0.2, sensor_range=1.0)
+    b.Store(args.db).close()                 # check the database before any work
     print(f"bench {args.name}: {b.task_summary(tasks)} -> {args.db}", flush=True)
     counts = b.bench(args.db, tasks, name=args.name, workers=args.workers, dask=args.dask,
-                     command="nspmr " + " ".join(sys.argv[1:]), progress=not args.no_progress)
-    print(f"done: {counts['ran']} run now, {counts['skipped']} already stored, "
-          f"{counts['total']} in all")
+                     command="nspmr " + " ".join(getattr(args, "argv", sys.argv[1:])), progress=not args.no_progress,
+                     keep_timeouts=args.keep_timeouts)
+    line = f"done: {counts.ran} run now"
+    if counts.timeouts:
+        line += f" ({counts.timeouts} stopped by --timeout)"
+    line += f", {counts.skipped} already stored"
+    if counts.elsewhere:
+        line += f", {counts.elsewhere} being run by another process"
+    print(f"{line}, {counts.total} in all")
     return 0
 
 
 def _cmd_report(args) -> int:
     from nspmr.evaluation import report as rp
 
-    groups = rp.load_groups(args.db)
+    groups = rp.load_groups(args.db, args.name)
     text = rp.pivot(groups) if args.pivot else rp.table(groups)
     print(text)
     if args.csv:
-        n = rp.write_csv(args.db, args.csv)
+        n = rp.write_csv(args.db, args.csv, args.name)
         print(f"wrote {n} rows to {args.csv}")
     if args.out:
         try:

@@ -51,19 +51,12 @@ _positive_int = _int_at_least(1)
 _nonneg_int = _int_at_least(0)
 
 
-def _option(text: str) -> tuple[str, object]:
+def _option(text: str) -> tuple[str, str]:
+    """``KEY=VALUE``; the value stays text until the planner's declared kind reads it."""
     key, sep, value = text.partition("=")
-    if not sep or not key:
+    if not sep or not key.strip():
         raise argparse.ArgumentTypeError(f"expected KEY=VALUE, got {text!r}")
-    low = value.lower()
-    if low in ("true", "false"):
-        return key, low == "true"
-    for cast in (int, float):
-        try:
-            return key, cast(value)
-        except ValueError:
-            pass
-    return key, value
+    return key.strip(), value
 
 
 def _point_arg(flag: str):
@@ -209,8 +202,16 @@ def build_parser() -> argparse.ArgumentParser:
                    help="take N rows spread evenly over each .scen file (every k-th row)")
     p.add_argument("--max-steps", type=_positive_int, metavar="N", help="safety bound per run")
     p.add_argument("--db", required=True, metavar="FILE.sqlite", help="the results database")
-    p.add_argument("--name", default="bench", help="experiment name (default: bench); the "
-                   "same name resumes the same experiment")
+    p.add_argument("--name", default="bench", help="experiment name (default: bench). "
+                   "Experiments are separate: runs are stored per experiment, and another name "
+                   "runs everything again. Started again with the same name, a sweep resumes "
+                   "that experiment (it keeps its first command and records the resume), "
+                   "and two sweeps of one name on one database share the work")
+    p.add_argument("--timeout", type=_positive_float("--timeout"), metavar="SECONDS",
+                   help="wall-clock bound of each run; a run stopped by it is stored with status "
+                   "'timeout', reported apart, and run again on resume")
+    p.add_argument("--keep-timeouts", action="store_true",
+                   help="on resume, keep the stored 'timeout' runs instead of running them again")
     p.add_argument("--workers", type=_positive_int, metavar="N",
                    help="local worker processes, or Dask LocalCluster workers (default: cores)")
     p.add_argument("--dask", metavar="ADDRESS|local",
@@ -225,6 +226,8 @@ def build_parser() -> argparse.ArgumentParser:
                        "percentile of path length / optimum over the successful runs, failures "
                        "by status, and the median planning time per step.")
     p.add_argument("db", metavar="DB", help="a database written by 'nspmr bench'")
+    p.add_argument("--name", metavar="NAME", help="report only this experiment (default: all, "
+                   "each labelled by its experiment when there are several)")
     p.add_argument("--out", metavar="DIR", help="write report.md, lengths.png and success.png here")
     p.add_argument("--csv", metavar="FILE", help="write one CSV row per run")
     p.add_argument("--pivot", action="store_true",

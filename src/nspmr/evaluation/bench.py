@@ -1,68 +1,114 @@
 """``nspmr bench``: benchmark sweeps stored in SQLite, resumable, on processes or Dask.
 
 The database follows OMPL's benchmark database in spirit: an ``experiments``
-table, a ``planner_configs`` table, and a ``runs`` table with one row per run.
+table, a ``planner_configs`` table, and a ``runs`` table with one row per run
+(see docs/benchmarks.md for every table).
 
-* Every task has a key (world, row, planner config, sensor setting, seed);
-  ``runs.task_key`` is UNIQUE and rows are written with INSERT OR IGNORE, so
-  two runs of the same key never both land.
-* Each result is written by the coordinating process as soon as it arrives,
-  in its own transaction; a sweep that is killed and started again skips the
-  keys already stored and loses nothing but the runs in flight.
-* Tasks run in local worker processes (``workers``) or on a Dask distributed
-  cluster (``dask``: an address, or ``"local"`` for a LocalCluster on this
-  machine).  A task is a plain picklable record; workers need nspmr installed
-  and the map files at the same paths.
+* **Experiments are separate.**  A run's key is its task key (world, row,
+  planner config, sensor setting, seeds, step bound) *within its experiment*:
+  ``runs`` is UNIQUE on (experiment, task key) and rows are written with
+  INSERT OR IGNORE, so two runs of one key never both land in one experiment,
+  and ``--name b`` never reuses the runs of ``--name a``.  An experiment keeps
+  the command that created it; each resume is a row of ``resumes``.
+* **Schema version.**  ``meta.schema_version`` is :data:`SCHEMA_VERSION`; a
+  0.1 database (no ``meta`` table) is migrated in place, a newer one or a
+  foreign SQLite file is refused with :class:`DatabaseError`.  Each run
+  records the nspmr version and the planner's version; a resume whose planner
+  version differs from the stored runs of the experiment is refused, so old
+  and new results never mix silently.
+* **Resume and two writers.**  Each result is written by the coordinating
+  process as soon as it arrives, in its own transaction.  Before a task is
+  handed to a worker it is *claimed* (``claims``: claimed_by = host:pid,
+  claimed_at), so two sweeps on one database share the work; a claim of a
+  process that no longer runs (on this host) is taken over.  A sweep that is
+  killed and started again skips what is stored and loses only the runs in
+  flight.
+* **Timeouts.**  ``timeout`` bounds each run's wall-clock seconds; such a run
+  is stored with status ``timeout`` and run again on resume unless
+  ``keep_timeouts``.
+* **Workers.**  Tasks run in local worker processes (``workers``), which
+  exit when the coordinating process dies, or on a Dask distributed cluster
+  (``dask``: an address, or ``"local"`` for a LocalCluster on this machine).
+  A task is a plain picklable record; workers need nspmr (and any plugin
+  planner, through its entry point) installed and the map files at the same
+  paths.
 """
 
 from __future__ import annotations
 
 import hashlib
+import inspect
 import json
 import math
 import os
 import platform
+import signal
 import socket
 import sqlite3
 import sys
+import threading
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from functools import lru_cache
-from typing import Callable, Iterable, Sequence
+from typing import Callable, Iterable, Iterator, Sequence
 
 import numpy as np
 
 from nspmr._version import __version__
 from nspmr.api import load_scenario, simulate
-from nspmr.core.errors import ScenarioError
-from nspmr.scenarios.generate import SUITES
-from nspmr.world.maps import load_movingai_map, load_movingai_scen
-from nspmr.sim.noise import parse_noise
+from nspmr.core.errors import DatabaseError, InputError, ScenarioError
 from nspmr.evaluation.optimum import shortest_path
+from nspmr.planners.registry import PlannerConfig
+from nspmr.scenarios.generate import SUITES
+from nspmr.sim.noise import parse_noise
+from nspmr.world.maps import load_movingai_map, load_movingai_scen
+
+#: the database layout this code writes (0.1 databases had none: version 1)
+SCHEMA_VERSION = 2
+#: at most this many worlds in one ``--suite KIND:COUNT``
+MAX_SUITE_WORLDS = 100_000
+#: at most this many runs in one sweep (worlds x configs x ranges x noise x seeds)
+MAX_TASKS = 2_000_000
+#: the statuses a planner did not choose: stored apart, run again on resume
+TIMEOUT = "timeout"
 
 SCHEMA = """
+CREATE TABLE IF NOT EXISTS meta (
+    key TEXT PRIMARY KEY,
+    value TEXT NOT NULL
+);
 CREATE TABLE IF NOT EXISTS experiments (
     id INTEGER PRIMARY KEY,
     name TEXT NOT NULL UNIQUE,
     created_at TEXT NOT NULL,
     updated_at TEXT NOT NULL,
-    nspmr_version TEXT NOT NULL,
+    nspmr_version TEXT NOT NULL,    -- at creation
     python TEXT NOT NULL,
     host TEXT NOT NULL,
+    command TEXT NOT NULL           -- the command that created it (never overwritten)
+);
+CREATE TABLE IF NOT EXISTS resumes (
+    id INTEGER PRIMARY KEY,
+    experiment_id INTEGER NOT NULL REFERENCES experiments(id),
+    started_at TEXT NOT NULL,
+    nspmr_version TEXT NOT NULL,
+    host TEXT NOT NULL,
+    pid INTEGER NOT NULL,
     command TEXT NOT NULL
 );
 CREATE TABLE IF NOT EXISTS planner_configs (
     id INTEGER PRIMARY KEY,
-    key TEXT NOT NULL UNIQUE,       -- JSON [planner, options, sensor_range]
+    key TEXT NOT NULL UNIQUE,       -- JSON [planner, options, sensor_range, version]
     planner TEXT NOT NULL,
     options TEXT NOT NULL,          -- JSON, sorted keys
-    sensor_range REAL               -- requested range; NULL: the world's default
+    sensor_range REAL,              -- requested range; NULL: the world's default
+    version TEXT NOT NULL           -- the planner's version (nspmr's for a built-in)
 );
 CREATE TABLE IF NOT EXISTS runs (
     id INTEGER PRIMARY KEY,
     experiment_id INTEGER NOT NULL REFERENCES experiments(id),
     config_id INTEGER NOT NULL REFERENCES planner_configs(id),
-    task_key TEXT NOT NULL UNIQUE,
+    task_key TEXT NOT NULL,
     map TEXT NOT NULL,              -- the map file's name, or the scenario / suite world name
     row INTEGER NOT NULL,           -- 0-based row of the .scen file (or index in a suite)
     source TEXT NOT NULL,           -- where the world came from (path, built-in, suite)
@@ -80,37 +126,73 @@ CREATE TABLE IF NOT EXISTS runs (
     noise TEXT NOT NULL,            -- JSON of the noise settings, "{}" for none
     wall_time_s REAL,
     message TEXT,
-    finished_at TEXT NOT NULL
+    finished_at TEXT NOT NULL,
+    nspmr_version TEXT,             -- of the process that ran it
+    planner_version TEXT,
+    UNIQUE (experiment_id, task_key)
 );
 CREATE INDEX IF NOT EXISTS runs_by_config ON runs (config_id, map);
+CREATE TABLE IF NOT EXISTS claims (
+    experiment_id INTEGER NOT NULL REFERENCES experiments(id),
+    task_key TEXT NOT NULL,
+    claimed_by TEXT NOT NULL,       -- host:pid of the coordinating process
+    claimed_at TEXT NOT NULL,
+    PRIMARY KEY (experiment_id, task_key)
+);
 """
+
+#: the tables and some columns of a 0.1 database (no meta table), migrated in place
+_V1_RUN_COLUMNS = {"experiment_id", "config_id", "task_key", "map", "row", "status", "noise",
+                   "finished_at"}
 
 
 @dataclass(frozen=True)
-class Task:
-    """One run to make: a world, a planner configuration, a seed."""
+class World:
+    """One world of a sweep: a .scen row, a scenario, or a suite member."""
 
     kind: str                      # "movingai", "scenario" or "suite"
     source: str                    # map path, scenario name/path, or suite kind
     world_id: str                  # content-derived identity of the world (for the key)
     map: str                       # name stored in runs.map
     row: int
-    planner: str
-    options: str                   # JSON with sorted keys
-    sensor_range: float | None
-    seed: int = 0
-    scen: str | None = None
+    scen: str | None = None        # the .scen path of a MovingAI row
     optimal: float | None = None   # known optimum (the .scen column), else computed
+    seed: int = 0                  # the suite's seed
+
+
+@dataclass(frozen=True)
+class Task:
+    """One run to make: a world, a planner configuration, a sensor setting, seeds."""
+
+    world: World
+    config: PlannerConfig
+    sensor_range: float | None = None
     max_steps: int | None = None
-    noise: str = "{}"              # JSON of nspmr.noise.Noise fields, "{}" for none
+    noise: str = "{}"              # JSON of nspmr.sim.noise.Noise fields, "{}" for none
+    timeout: float | None = None   # wall-clock seconds for the run (not part of the key)
+
+    @property
+    def planner(self) -> str:
+        return self.config.name
+
+    @property
+    def options(self) -> str:
+        return self.config.options_json()
 
     @property
     def key(self) -> str:
-        parts = [self.world_id, self.row, self.planner, self.options, self.sensor_range,
-                 self.seed, self.max_steps]
+        """The run's key within its experiment (the 0.1 layout, so that 0.1 runs resume)."""
+        w = self.world
+        parts = [w.world_id, w.row, self.config.name, self.options, self.sensor_range,
+                 w.seed, self.max_steps]
         if self.noise != "{}":
             parts.append(self.noise)
         return json.dumps(parts)
+
+
+def version_of(config: PlannerConfig) -> str:
+    """The planner's version: a plugin's own, nspmr's for a built-in planner."""
+    return config.version or __version__
 
 
 def _digest(path: str) -> str:
@@ -127,26 +209,66 @@ def _scenario(kind: str, source: str, scen: str | None, row: int, seed: int):
     return load_scenario(source)
 
 
+_SIMULATE_TIMEOUT = "timeout" in inspect.signature(simulate).parameters
+
+
+class _Alarm(BaseException):
+    """Raised by SIGALRM in a worker when a run outlives its ``--timeout`` (a BaseException,
+    so that nothing that catches a planner's exceptions takes it for one)."""
+
+
+def _on_alarm(signum, frame):
+    raise _Alarm()
+
+
+def _simulate(scen, task: Task, noise):
+    kwargs = dict(sensor_range=task.sensor_range, max_steps=task.max_steps, noise=noise)
+    if task.timeout is None:
+        return simulate(scen, task.config, **kwargs)
+    if _SIMULATE_TIMEOUT:
+        return simulate(scen, task.config, timeout=task.timeout, **kwargs)
+    # until simulate() bounds its own wall clock: an alarm in this (worker) process
+    if threading.current_thread() is not threading.main_thread():
+        raise InputError("--timeout", None, "needs a worker process of its own here "
+                         "(not a thread, e.g. a Dask thread worker)")
+    old = signal.signal(signal.SIGALRM, _on_alarm)
+    signal.setitimer(signal.ITIMER_REAL, task.timeout)
+    try:
+        return simulate(scen, task.config, **kwargs)
+    finally:
+        signal.setitimer(signal.ITIMER_REAL, 0)
+        signal.signal(signal.SIGALRM, old)
+
+
 def run_task(task: Task) -> dict:
     """Run one task (in a worker) and return the row to store."""
     t0 = time.perf_counter()
-    scen = _scenario(task.kind, task.source, task.scen, task.row, task.seed)
-    optimal = task.optimal
+    w = task.world
+    scen = _scenario(w.kind, w.source, w.scen, w.row, w.seed)
+    optimal = w.optimal
     if optimal is None:
         optimal = shortest_path(scen).length
     noise = None
     if task.noise != "{}":
         noise = parse_noise(json.loads(task.noise), "bench")
-    r = simulate(scen, task.planner, sensor_range=task.sensor_range, max_steps=task.max_steps,
-                 noise=noise, **json.loads(task.options))
+    row = {
+        "task_key": task.key, "map": w.map, "row": w.row, "source": w.source,
+        "seed": w.seed, "reachable": None if optimal is None else int(math.isfinite(optimal)),
+        "optimal_length": optimal if math.isfinite(optimal) else None, "noise": task.noise,
+        "nspmr_version": __version__, "planner_version": version_of(task.config),
+    }
+    try:
+        r = _simulate(scen, task, noise)
+    except _Alarm:
+        return {**row, "status": TIMEOUT, "path_length": None, "steps": None,
+                "planning_time_s": None, "travel_time_s": None, "sensor_rays": None,
+                "sensor_range": task.sensor_range, "step": None,
+                "wall_time_s": time.perf_counter() - t0,
+                "message": f"stopped by --timeout after {task.timeout:g} s"}
     return {
-        "task_key": task.key, "map": task.map, "row": task.row, "source": task.source,
-        "seed": task.seed, "reachable": None if optimal is None else int(math.isfinite(optimal)),
-        "status": r.status.value, "path_length": r.path_length,
-        "optimal_length": optimal if math.isfinite(optimal) else None, "steps": r.steps,
+        **row, "status": r.status.value, "path_length": r.path_length, "steps": r.steps,
         "planning_time_s": r.planning_time_s, "travel_time_s": r.travel_time_s,
         "sensor_rays": r.sensor.rays, "sensor_range": r.sensor.range, "step": r.step,
-        "noise": task.noise,
         "wall_time_s": time.perf_counter() - t0, "message": r.message,
     }
 
@@ -158,26 +280,26 @@ def spread(n_rows: int, limit: int | None) -> list[int]:
     return sorted({int(round(v)) for v in np.linspace(0, n_rows - 1, limit)})
 
 
-def movingai_tasks(map_path: str, scen_path: str, limit: int | None) -> list[tuple]:
-    """(kind, source, world_id, map name, row, scen, optimal) for the chosen rows."""
+def movingai_tasks(map_path: str, scen_path: str, limit: int | None) -> list[World]:
+    """The chosen rows of a MovingAI .scen file, as worlds."""
     grid = load_movingai_map(map_path)
     rows = load_movingai_scen(scen_path, grid)
     ident = f"{os.path.basename(map_path)}@{_digest(map_path)}/{_digest(scen_path)}"
-    return [("movingai", os.path.abspath(map_path), ident, os.path.basename(map_path), r.row,
-             os.path.abspath(scen_path), rows[r.row].optimal_length)
+    return [World("movingai", os.path.abspath(map_path), ident, os.path.basename(map_path),
+                  r.row, os.path.abspath(scen_path), rows[r.row].optimal_length)
             for r in (rows[i] for i in spread(len(rows), limit))]
 
 
-def scenario_tasks(name_or_path: str) -> list[tuple]:
+def scenario_tasks(name_or_path: str) -> list[World]:
     scen = load_scenario(name_or_path)   # validates now, in the coordinating process
     ident = name_or_path if not os.path.exists(name_or_path) else \
         f"{os.path.basename(name_or_path)}@{_digest(name_or_path)}"
     source = name_or_path if not os.path.exists(name_or_path) else os.path.abspath(name_or_path)
-    return [("scenario", source, ident, scen.name, 0, None, None)]
+    return [World("scenario", source, ident, scen.name, 0)]
 
 
-def suite_tasks(spec: str) -> list[tuple]:
-    """``KIND:COUNT[:SEED]``, e.g. ``indoor:20:1``."""
+def suite_tasks(spec: str) -> list[World]:
+    """``KIND:COUNT[:SEED]``, e.g. ``indoor:20:1``; COUNT at most :data:`MAX_SUITE_WORLDS`."""
     parts = spec.split(":")
     if len(parts) not in (2, 3) or parts[0] not in SUITES:
         raise ScenarioError(spec, "--suite", f"expected KIND:COUNT[:SEED] with KIND one of "
@@ -189,147 +311,464 @@ def suite_tasks(spec: str) -> list[tuple]:
         raise ScenarioError(spec, "--suite", "COUNT and SEED must be whole numbers") from None
     if count < 1:
         raise ScenarioError(spec, "--suite", "COUNT must be at least 1")
-    return [("suite", parts[0], f"suite:{parts[0]}:{seed}", f"{parts[0]}-s{seed}", k, None, None,
-             seed) for k in range(count)]
+    if count > MAX_SUITE_WORLDS:
+        raise ScenarioError(spec, "--suite", f"COUNT is at most {MAX_SUITE_WORLDS:,} worlds "
+                            f"per suite, got {count:,}")
+    if not 0 <= seed < 2**31:
+        raise ScenarioError(spec, "--suite", f"SEED must be in [0, 2**31), got {seed}")
+    return [World("suite", parts[0], f"suite:{parts[0]}:{seed}", f"{parts[0]}-s{seed}", k,
+                  seed=seed) for k in range(count)]
 
 
-def make_tasks(worlds: Iterable[tuple], configs: Sequence[tuple[str, dict]],
+def _as_config(c) -> PlannerConfig:
+    if isinstance(c, PlannerConfig):
+        return c
+    if isinstance(c, str):
+        return PlannerConfig.parse(c)
+    name, opts = c
+    return PlannerConfig.of(name, opts)
+
+
+def make_tasks(worlds: Iterable[World], configs: Sequence[PlannerConfig | str | tuple],
                sensor_ranges: Sequence[float | None] = (None,), max_steps: int | None = None,
-               noises: Sequence[dict | None] = (None,), seeds: int = 1) -> list[Task]:
+               noises: Sequence[dict | None] = (None,), seeds: int = 1,
+               timeout: float | None = None) -> list[Task]:
     """Every world x planner configuration x sensor range x noise level (x seed).
 
-    ``configs`` are (planner name, options) pairs, so that one planner may
-    appear with several settings.  With noise, each run is repeated with
-    ``seeds`` seeds: the noise's own seed plus 0, 1, ...
+    ``configs`` are :class:`PlannerConfig` (or ``NAME:KEY=VALUE`` texts, or
+    (name, options) pairs), so that one planner may appear with several
+    settings.  With noise, each run is repeated with ``seeds`` seeds: the
+    noise's own seed plus 0, 1, ...  More than :data:`MAX_TASKS` runs are
+    refused before any is made.
     """
+    worlds = list(worlds)
+    configs = [_as_config(c) for c in configs]
+    per_world = len(configs) * len(sensor_ranges) * sum(seeds if n else 1 for n in noises)
+    if len(worlds) * per_world > MAX_TASKS:
+        raise InputError("bench", None, f"{len(worlds):,} worlds x {per_world:,} settings is "
+                         f"{len(worlds) * per_world:,} runs; at most {MAX_TASKS:,} in one sweep")
     tasks = []
     for w in worlds:
-        kind, source, ident, name, row, scen, optimal = w[:7]
-        world_seed = w[7] if len(w) > 7 else 0
-        for planner, opts in configs:
-            opts_json = json.dumps(opts, sort_keys=True)
+        for config in configs:
             for d in sensor_ranges:
                 for n in noises:
                     for k in range(seeds if n else 1):
                         noise = "{}" if not n else json.dumps(
                             {**n, "seed": int(n.get("seed", 0)) + k}, sort_keys=True)
-                        tasks.append(Task(kind, source, ident, name, row, planner, opts_json, d,
-                                          world_seed, scen, optimal, max_steps, noise))
+                        tasks.append(Task(w, config, d, max_steps, noise, timeout))
     return tasks
 
 
-class Store:
-    """The SQLite database; each result is one transaction."""
+def _now() -> str:
+    return time.strftime("%Y-%m-%dT%H:%M:%S%z")
 
-    def __init__(self, path: str) -> None:
+
+def _me() -> str:
+    return f"{socket.gethostname()}:{os.getpid()}"
+
+
+def _alive(claimed_by: str) -> bool:
+    """Whether the process of a claim still runs (one on another host counts as alive)."""
+    host, _, pid = claimed_by.rpartition(":")
+    if host != socket.gethostname():
+        return True
+    try:
+        os.kill(int(pid), 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:
+        return True
+    except ValueError:
+        return False
+    return True
+
+
+class Store:
+    """The SQLite database; each result is one transaction.
+
+    Opening checks the schema: a 0.1 database is migrated, a newer one or a
+    foreign SQLite file raises :class:`DatabaseError` naming the file.
+    """
+
+    def __init__(self, path: str, flag: str = "--db") -> None:
         parent = os.path.dirname(os.path.abspath(path))
         if not os.path.isdir(parent):
-            raise ScenarioError(path, "--db", f"directory {parent} does not exist")
+            raise DatabaseError(path, flag, f"directory {parent} does not exist")
         if os.path.isdir(path):
-            raise ScenarioError(path, "--db", "is a directory")
+            raise DatabaseError(path, flag, "is a directory")
+        if os.path.exists(path) and not os.path.isfile(path):
+            raise DatabaseError(path, flag, "is not a regular file")
         if (os.path.exists(path) and not os.access(path, os.W_OK)) or \
                 not os.access(parent, os.W_OK):
-            raise ScenarioError(path, "--db", "cannot be written")
-        try:
-            self.conn = sqlite3.connect(path, timeout=60)
-            self.conn.execute("PRAGMA journal_mode=WAL")
-            self.conn.executescript(SCHEMA)
-        except sqlite3.DatabaseError as e:
-            raise ScenarioError(path, "--db", f"not a usable SQLite database: {e}") from None
+            raise DatabaseError(path, flag, "cannot be written")
         self.path = path
-
-    def experiment(self, name: str, command: str) -> int:
-        now = time.strftime("%Y-%m-%dT%H:%M:%S%z")
-        with self.conn:
-            self.conn.execute(
-                "INSERT OR IGNORE INTO experiments (name, created_at, updated_at, nspmr_version, "
-                "python, host, command) VALUES (?, ?, ?, ?, ?, ?, ?)",
-                (name, now, now, __version__, platform.python_version(), socket.gethostname(),
-                 command))
-            self.conn.execute("UPDATE experiments SET updated_at = ?, command = ? WHERE name = ?",
-                              (now, command, name))
-        return self.conn.execute("SELECT id FROM experiments WHERE name = ?", (name,)).fetchone()[0]
-
-    def config(self, planner: str, options: str, sensor_range: float | None) -> int:
-        key = json.dumps([planner, options, sensor_range])
-        with self.conn:
-            self.conn.execute("INSERT OR IGNORE INTO planner_configs (key, planner, options, "
-                              "sensor_range) VALUES (?, ?, ?, ?)",
-                              (key, planner, options, sensor_range))
-        return self.conn.execute("SELECT id FROM planner_configs WHERE key = ?",
-                                 (key,)).fetchone()[0]
-
-    def done(self) -> set[str]:
-        return {k for (k,) in self.conn.execute("SELECT task_key FROM runs")}
-
-    def write(self, experiment_id: int, config_id: int, row: dict) -> bool:
-        cols = ["experiment_id", "config_id", *row.keys(), "finished_at"]
-        vals = [experiment_id, config_id, *row.values(), time.strftime("%Y-%m-%dT%H:%M:%S%z")]
-        with self.conn:
-            cur = self.conn.execute(
-                f"INSERT OR IGNORE INTO runs ({', '.join(cols)}) "
-                f"VALUES ({', '.join('?' * len(cols))})", vals)
-        return cur.rowcount == 1
-
-
-def _local_results(tasks: list[Task], workers: int):
-    from concurrent.futures import ProcessPoolExecutor, as_completed
-
-    with ProcessPoolExecutor(max_workers=workers) as pool:
-        futures = {pool.submit(run_task, t): t for t in tasks}
         try:
-            for f in as_completed(futures):
-                yield futures[f], f.result()
+            self.conn = sqlite3.connect(path, timeout=60, isolation_level=None)
+            self.conn.execute("PRAGMA journal_mode=WAL")
+            self._prepare()
+        except sqlite3.DatabaseError as e:
+            raise DatabaseError(path, flag, f"not a usable SQLite database: {e}") from None
+
+    # -- schema -------------------------------------------------------------------------
+    def _prepare(self) -> None:
+        c = self.conn
+        c.execute("BEGIN IMMEDIATE")
+        try:
+            version = schema_version(c, self.path)
+            if version is None:                       # an empty file: a new database
+                _create(c)
+                c.execute("INSERT OR REPLACE INTO meta VALUES ('schema_version', ?)",
+                          (str(SCHEMA_VERSION),))
+            elif version == 1:
+                _migrate_v1(c)
+            c.execute("COMMIT")
         except BaseException:
-            for f in futures:
-                f.cancel()
+            if c.in_transaction:
+                c.execute("ROLLBACK")
             raise
 
-
-def _dask_results(tasks: list[Task], address: str, workers: int):
-    try:
-        from distributed import Client, LocalCluster, as_completed
-    except ImportError:
-        raise ScenarioError(address, "--dask", "needs dask[distributed]: "
-                            "pip install 'nspmr[dask]'") from None
-    cluster = None
-    if address == "local":
-        cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
-                               host="127.0.0.1", dashboard_address=None)
-        client = Client(cluster)
-    else:
+    # -- experiments ----------------------------------------------------------------------
+    def experiment(self, name: str, command: str) -> int:
+        """The experiment's id; a new one keeps ``command``, a resume is recorded apart."""
+        now = _now()
+        c = self.conn
+        c.execute("BEGIN IMMEDIATE")
         try:
-            client = Client(address, timeout="20s")
-        except (OSError, TimeoutError, ValueError) as e:
-            raise ScenarioError(address, "--dask", f"cannot reach the scheduler: {e}") from None
-    try:
-        futures = client.map(run_task, tasks, pure=False)
-        index = {f.key: t for f, t in zip(futures, tasks)}
-        for f in as_completed(futures):
-            yield index[f.key], f.result()
-    finally:
-        client.close()
-        if cluster is not None:
-            cluster.close()
+            got = c.execute("SELECT id FROM experiments WHERE name = ?", (name,)).fetchone()
+            if got is None:
+                cur = c.execute(
+                    "INSERT INTO experiments (name, created_at, updated_at, nspmr_version, "
+                    "python, host, command) VALUES (?, ?, ?, ?, ?, ?, ?)",
+                    (name, now, now, __version__, platform.python_version(),
+                     socket.gethostname(), command))
+                exp = cur.lastrowid
+            else:
+                exp = got[0]
+                c.execute("UPDATE experiments SET updated_at = ? WHERE id = ?", (now, exp))
+                c.execute("INSERT INTO resumes (experiment_id, started_at, nspmr_version, host, "
+                          "pid, command) VALUES (?, ?, ?, ?, ?, ?)",
+                          (exp, now, __version__, socket.gethostname(), os.getpid(), command))
+            c.execute("COMMIT")
+        except BaseException:
+            c.execute("ROLLBACK")
+            raise
+        return exp
+
+    def config(self, config: PlannerConfig, sensor_range: float | None) -> int:
+        options = config.options_json()
+        version = version_of(config)
+        key = json.dumps([config.name, options, sensor_range, version])
+        c = self.conn
+        c.execute("INSERT OR IGNORE INTO planner_configs (key, planner, options, sensor_range, "
+                  "version) VALUES (?, ?, ?, ?, ?)",
+                  (key, config.name, options, sensor_range, version))
+        return c.execute("SELECT id FROM planner_configs WHERE key = ?", (key,)).fetchone()[0]
+
+    def check_versions(self, experiment_id: int, name: str,
+                       configs: Iterable[tuple[PlannerConfig, float | None]]) -> None:
+        """Refuse a resume whose planner (or nspmr) version differs from the stored runs."""
+        for config, d in configs:
+            rows = self.conn.execute(
+                "SELECT c.version, r.nspmr_version, count(*) FROM runs r JOIN planner_configs c "
+                "ON c.id = r.config_id WHERE r.experiment_id = ? AND c.planner = ? AND "
+                "c.options = ? AND c.sensor_range IS ? GROUP BY c.version, r.nspmr_version",
+                (experiment_id, config.name, config.options_json(), d)).fetchall()
+            for version, nspmr_version, n in rows:
+                if version != version_of(config) or (nspmr_version or "unknown") != __version__:
+                    raise DatabaseError(
+                        self.path, None,
+                        f"experiment {name!r} holds {n} runs of {config.label()} {version} "
+                        f"(nspmr {nspmr_version or 'unknown'}); this is {version_of(config)} "
+                        f"(nspmr {__version__}): old and new results would mix; give a new "
+                        "--name")
+
+    # -- runs and claims --------------------------------------------------------------------
+    def done(self, experiment_id: int, keep_timeouts: bool = False) -> set[str]:
+        """The task keys stored in the experiment (timeouts only with ``keep_timeouts``)."""
+        q = "SELECT task_key FROM runs WHERE experiment_id = ?"
+        if not keep_timeouts:
+            q += f" AND status != '{TIMEOUT}'"
+        return {k for (k,) in self.conn.execute(q, (experiment_id,))}
+
+    def claim(self, experiment_id: int, keys: Sequence[str], keep_timeouts: bool = False,
+              me: str | None = None) -> tuple[list[str], int, int]:
+        """Claim the keys not stored and not claimed by a live process, in one transaction.
+
+        Returns (claimed keys, keys stored meanwhile, keys held by another live process).
+        """
+        me = me or _me()
+        now = _now()
+        c = self.conn
+        mine, stored, held = [], 0, 0
+        c.execute("BEGIN IMMEDIATE")
+        try:
+            for key in keys:
+                got = c.execute("SELECT status FROM runs WHERE experiment_id = ? AND "
+                                "task_key = ?", (experiment_id, key)).fetchone()
+                if got is not None and (got[0] != TIMEOUT or keep_timeouts):
+                    stored += 1
+                    continue
+                claim = c.execute("SELECT claimed_by FROM claims WHERE experiment_id = ? AND "
+                                  "task_key = ?", (experiment_id, key)).fetchone()
+                if claim is not None and claim[0] != me and _alive(claim[0]):
+                    held += 1
+                    continue
+                c.execute("INSERT OR REPLACE INTO claims VALUES (?, ?, ?, ?)",
+                          (experiment_id, key, me, now))
+                mine.append(key)
+            c.execute("COMMIT")
+        except BaseException:
+            c.execute("ROLLBACK")
+            raise
+        return mine, stored, held
+
+    def release(self, experiment_id: int, keys: Iterable[str], me: str | None = None) -> None:
+        me = me or _me()
+        with_keys = [(experiment_id, k, me) for k in keys]
+        if with_keys:
+            self.conn.execute("BEGIN IMMEDIATE")
+            self.conn.executemany("DELETE FROM claims WHERE experiment_id = ? AND task_key = ? "
+                                  "AND claimed_by = ?", with_keys)
+            self.conn.execute("COMMIT")
+
+    def write(self, experiment_id: int, config_id: int, row: dict) -> bool:
+        """Store a run (replacing a stored timeout of its key) and drop its claim."""
+        cols = ["experiment_id", "config_id", *row.keys(), "finished_at"]
+        vals = [experiment_id, config_id, *row.values(), _now()]
+        c = self.conn
+        c.execute("BEGIN IMMEDIATE")
+        try:
+            c.execute("DELETE FROM runs WHERE experiment_id = ? AND task_key = ? AND status = ?",
+                      (experiment_id, row["task_key"], TIMEOUT))
+            cur = c.execute(f"INSERT OR IGNORE INTO runs ({', '.join(cols)}) "
+                            f"VALUES ({', '.join('?' * len(cols))})", vals)
+            c.execute("DELETE FROM claims WHERE experiment_id = ? AND task_key = ?",
+                      (experiment_id, row["task_key"]))
+            c.execute("COMMIT")
+        except BaseException:
+            c.execute("ROLLBACK")
+            raise
+        return cur.rowcount == 1
+
+    def close(self) -> None:
+        self.conn.close()
+
+
+def _tables(conn: sqlite3.Connection) -> set[str]:
+    return {n for (n,) in conn.execute("SELECT name FROM sqlite_master WHERE type = 'table'")}
+
+
+def _columns(conn: sqlite3.Connection, table: str) -> set[str]:
+    return {r[1] for r in conn.execute(f"PRAGMA table_info({table})")}
+
+
+def schema_version(conn: sqlite3.Connection, path: str) -> int | None:
+    """The database's schema version; None for an empty file; :class:`DatabaseError` for a
+    foreign SQLite file or a newer layout."""
+    tables = _tables(conn)
+    if not tables:
+        return None
+    if "meta" in tables:
+        got = conn.execute("SELECT value FROM meta WHERE key = 'schema_version'").fetchone()
+        try:
+            version = int(got[0]) if got else None
+        except ValueError:
+            version = None
+        if version is None:
+            raise DatabaseError(path, None, "not an nspmr bench database (its meta table has "
+                                "no schema_version)")
+        if version > SCHEMA_VERSION:
+            raise DatabaseError(path, None, f"written by a newer nspmr (schema version "
+                                f"{version}; this nspmr {__version__} reads up to "
+                                f"{SCHEMA_VERSION}): upgrade nspmr")
+        if version < SCHEMA_VERSION and version != 1:
+            raise DatabaseError(path, None, f"unknown schema version {version}")
+        return version
+    if {"experiments", "planner_configs", "runs"} <= tables and \
+            _V1_RUN_COLUMNS <= _columns(conn, "runs"):
+        return 1                                     # nspmr 0.1: no meta table yet
+    what = f"a table 'runs' without the columns {', '.join(sorted(_V1_RUN_COLUMNS - _columns(conn, 'runs')))}" \
+        if "runs" in tables else f"tables {', '.join(sorted(tables))}"
+    raise DatabaseError(path, None, f"not an nspmr bench database (it has {what})")
+
+
+def _create(c: sqlite3.Connection) -> None:
+    """Every table and index of :data:`SCHEMA` not there yet (inside the caller's transaction)."""
+    text = "\n".join(line.split("--")[0] for line in SCHEMA.splitlines())
+    for stmt in text.split(";"):
+        if stmt.strip():
+            c.execute(stmt)
+
+
+def _migrate_v1(c: sqlite3.Connection) -> None:
+    """0.1 -> 2, inside the caller's transaction: runs become unique per experiment and
+    record versions (a 0.1 run gets its experiment's nspmr version); configs get a version;
+    resumes, claims and meta are added."""
+    c.execute("ALTER TABLE runs RENAME TO runs_v1")
+    c.execute("DROP INDEX IF EXISTS runs_by_config")
+    c.execute("ALTER TABLE planner_configs RENAME TO planner_configs_v1")
+    _create(c)
+    first = c.execute("SELECT nspmr_version FROM experiments ORDER BY id LIMIT 1").fetchone()
+    version = first[0] if first else "0.1.0"
+    for cid, planner, options, d in c.execute(
+            "SELECT id, planner, options, sensor_range FROM planner_configs_v1").fetchall():
+        c.execute("INSERT INTO planner_configs (id, key, planner, options, sensor_range, "
+                  "version) VALUES (?, ?, ?, ?, ?, ?)",
+                  (cid, json.dumps([planner, options, d, version]), planner, options, d,
+                   version))
+    old = [col for col in _columns(c, "runs_v1")]
+    shared = [col for col in old if col in _columns(c, "runs")]
+    c.execute(f"INSERT INTO runs ({', '.join(shared)}, nspmr_version, planner_version) "
+              f"SELECT {', '.join('r.' + s for s in shared)}, e.nspmr_version, e.nspmr_version "
+              "FROM runs_v1 r JOIN experiments e ON e.id = r.experiment_id")
+    c.execute("DROP TABLE runs_v1")
+    c.execute("DROP TABLE planner_configs_v1")
+    c.execute("INSERT OR REPLACE INTO meta VALUES ('schema_version', ?)", (str(SCHEMA_VERSION),))
+    c.execute("INSERT OR REPLACE INTO meta VALUES ('migrated_from', '1')")
+
+
+# -- workers --------------------------------------------------------------------------------
+
+def _die_with_parent(parent: int) -> None:
+    """In a worker: exit as soon as the coordinating process ``parent`` is gone.
+
+    On Linux the kernel sends SIGKILL when the parent dies (prctl
+    PR_SET_PDEATHSIG); everywhere a daemon thread also polls the parent's pid.
+    """
+    if sys.platform.startswith("linux"):
+        try:
+            import ctypes
+
+            libc = ctypes.CDLL(None, use_errno=True)
+            PR_SET_PDEATHSIG = 1
+            libc.prctl(PR_SET_PDEATHSIG, signal.SIGKILL, 0, 0, 0)
+        except (OSError, AttributeError):
+            pass
+    if os.getppid() != parent:          # the parent died before the line above
+        os._exit(1)
+
+    def watch() -> None:
+        while True:
+            time.sleep(0.5)
+            if os.getppid() != parent:
+                os._exit(1)
+
+    threading.Thread(target=watch, name="nspmr-parent-watch", daemon=True).start()
+
+
+class _Local:
+    """Local worker processes that exit when this process dies."""
+
+    def __init__(self, workers: int) -> None:
+        from concurrent.futures import ProcessPoolExecutor
+
+        self.pool = ProcessPoolExecutor(max_workers=workers, initializer=_die_with_parent,
+                                        initargs=(os.getpid(),))
+
+    def submit(self, task: Task):
+        return self.pool.submit(run_task, task)
+
+    def wait(self, futures: set) -> set:
+        from concurrent.futures import FIRST_COMPLETED, wait
+
+        done, _ = wait(futures, return_when=FIRST_COMPLETED)
+        return done
+
+    def close(self, cancel: bool) -> None:
+        self.pool.shutdown(wait=not cancel, cancel_futures=cancel)
+
+
+class _Dask:
+    """A Dask distributed cluster (an address, or ``local``)."""
+
+    def __init__(self, address: str, workers: int) -> None:
+        try:
+            from distributed import Client, LocalCluster
+        except ImportError:
+            raise DatabaseError(address, "--dask", "needs dask[distributed]: "
+                                "pip install 'nspmr[dask]'") from None
+        self.cluster = None
+        if address == "local":
+            self.cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
+                                        host="127.0.0.1", dashboard_address=None)
+            self.client = Client(self.cluster)
+        else:
+            try:
+                self.client = Client(address, timeout="20s")
+            except (OSError, TimeoutError, ValueError) as e:
+                raise DatabaseError(address, "--dask", f"cannot reach the scheduler: {e}") \
+                    from None
+
+    def submit(self, task: Task):
+        return self.client.submit(run_task, task, pure=False)
+
+    def wait(self, futures: set) -> set:
+        from distributed import wait
+
+        done, _ = wait(list(futures), return_when="FIRST_COMPLETED")
+        return set(done)
+
+    def close(self, cancel: bool) -> None:
+        self.client.close()
+        if self.cluster is not None:
+            self.cluster.close()
+
+
+@dataclass
+class Counts:
+    """What one ``bench`` call did: ``ran + skipped + elsewhere == total``."""
+
+    total: int
+    skipped: int = 0          # stored before this call (or meanwhile by another process)
+    ran: int = 0              # run and stored by this call
+    elsewhere: int = 0        # claimed by another live process, left to it
+    timeouts: int = 0         # of ``ran``, stopped by the timeout
+
+    def as_dict(self) -> dict:
+        return {"total": self.total, "skipped": self.skipped, "ran": self.ran,
+                "elsewhere": self.elsewhere, "timeouts": self.timeouts}
 
 
 def bench(db: str, tasks: list[Task], name: str = "bench", workers: int | None = None,
           dask: str | None = None, command: str = "", progress: bool = True,
-          on_result: Callable[[Task, dict], None] | None = None) -> dict:
-    """Run the tasks not stored yet; return counts ``{"total", "skipped", "ran"}``."""
+          keep_timeouts: bool = False,
+          on_result: Callable[[Task, dict], None] | None = None) -> Counts:
+    """Run the tasks of experiment ``name`` not stored yet; return the :class:`Counts`.
+
+    Tasks are claimed in the database a few at a time before they are handed
+    to a worker, so that another ``bench`` on the same database and experiment
+    takes the rest.  A stored ``timeout`` is run again unless ``keep_timeouts``.
+    """
     store = Store(db)
+    try:
+        return _bench(store, tasks, name, workers, dask, command, progress, keep_timeouts,
+                      on_result)
+    finally:
+        store.close()
+
+
+def _bench(store: Store, tasks, name, workers, dask, command, progress, keep_timeouts,
+           on_result) -> Counts:
     exp = store.experiment(name, command or " ".join(sys.argv))
-    configs = {}
+    configs: dict[tuple[PlannerConfig, float | None], int] = {}
     for t in tasks:
-        ck = (t.planner, t.options, t.sensor_range)
+        ck = (t.config, t.sensor_range)
         if ck not in configs:
-            configs[ck] = store.config(*ck)
-    done = store.done()
+            configs[ck] = 0
+    store.check_versions(exp, name, configs)
+    if dask and not _SIMULATE_TIMEOUT and any(t.timeout for t in tasks):
+        raise InputError("--timeout", None, "with --dask needs a simulate() that bounds its "
+                         "own wall clock (this nspmr bounds runs with a worker alarm); use "
+                         "local workers")
+    for ck in configs:
+        configs[ck] = store.config(*ck)
+    done = store.done(exp, keep_timeouts)
     seen, pending = set(), []
     for t in tasks:
         if t.key not in done and t.key not in seen:
             seen.add(t.key)
             pending.append(t)
+    counts = Counts(total=len(tasks), skipped=len(tasks) - len(pending))
     workers = workers or os.cpu_count() or 1
     bar = None
     if progress and pending:
@@ -337,31 +776,58 @@ def bench(db: str, tasks: list[Task], name: str = "bench", workers: int | None =
         tty = sys.stderr.isatty()
         bar = tqdm(total=len(pending), unit="run", desc="bench", file=sys.stderr,
                    dynamic_ncols=True, mininterval=0.1 if tty else 30.0)
-    results = _dask_results(pending, dask, workers) if dask else \
-        _local_results(pending, workers)
-    ran = 0
+    runner = (_Dask(dask, workers) if dask else _Local(workers)) if pending else None
+    queue: Iterator[Task] = iter(pending)
+    in_flight: dict = {}
+    window = 2 * workers
+    finished = False
     try:
-        for task, row in results:
-            store.write(exp, configs[(task.planner, task.options, task.sensor_range)], row)
-            ran += 1
-            if bar:
-                bar.update(1)
-            if on_result:
-                on_result(task, row)
+        while True:
+            # claim and hand out tasks until the window is full
+            while len(in_flight) < window:
+                batch = [t for _, t in zip(range(window - len(in_flight)), queue)]
+                if not batch:
+                    break
+                mine, stored, held = store.claim(exp, [t.key for t in batch], keep_timeouts)
+                counts.skipped += stored
+                counts.elsewhere += held
+                if bar and stored + held:
+                    bar.update(stored + held)
+                keys = set(mine)
+                for t in batch:
+                    if t.key in keys:
+                        in_flight[runner.submit(t)] = t
+            if not in_flight:
+                break
+            for f in runner.wait(set(in_flight)):
+                task = in_flight.pop(f)
+                row = f.result()
+                store.write(exp, configs[(task.config, task.sensor_range)], row)
+                counts.ran += 1
+                counts.timeouts += row["status"] == TIMEOUT
+                if bar:
+                    bar.update(1)
+                if on_result:
+                    on_result(task, row)
+        finished = True
     finally:
         if bar:
             bar.close()
-        store.conn.close()
-    return {"total": len(tasks), "skipped": len(tasks) - len(pending), "ran": ran}
+        if runner is not None:
+            runner.close(cancel=not finished)
+        if in_flight:
+            store.release(exp, [t.key for t in in_flight.values()])
+    return counts
 
 
 def task_summary(tasks: list[Task]) -> str:
-    worlds = len({(t.world_id, t.row) for t in tasks})
-    configs = len({(t.planner, t.options) for t in tasks})
+    worlds = len({(t.world.world_id, t.world.row) for t in tasks})
+    configs = len({t.config for t in tasks})
     noises = len({t.noise for t in tasks})
     return (f"{len(tasks)} runs: {worlds} worlds x {configs} planner configs x "
             f"{len({t.sensor_range for t in tasks})} sensor settings x {noises} noise settings")
 
 
-__all__ = ["Task", "Store", "bench", "make_tasks", "movingai_tasks", "scenario_tasks",
-           "suite_tasks", "run_task", "spread"]
+__all__ = ["World", "Task", "Store", "Counts", "bench", "make_tasks", "movingai_tasks",
+           "scenario_tasks", "suite_tasks", "run_task", "spread", "SCHEMA_VERSION",
+           "MAX_SUITE_WORLDS", "MAX_TASKS", "schema_version"]

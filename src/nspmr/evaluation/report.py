@@ -10,11 +10,14 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from nspmr.core.errors import ScenarioError
+from nspmr.core.errors import DatabaseError, ScenarioError
+from nspmr.planners.registry import format_label
 
 CORRECT_UNREACHABLE = "unreachable (correct)"   # the verdict, on a world labelled unreachable
+#: stopped by ``bench --timeout``, not by the planner: shown in a column of its own
+TIMEOUT = "timeout"
 CSV_COLUMNS = ["map", "row", "planner", "status", "path_length", "optimal_length", "steps",
-               "planning_time_s"]
+               "planning_time_s", "experiment"]
 
 
 @dataclass
@@ -49,24 +52,40 @@ class Group:
 
 
 def _open(db: str) -> sqlite3.Connection:
+    """The database, read-only, after its schema check (a 0.1 database is read as it is)."""
+    from nspmr.evaluation.bench import schema_version
+
+    if not os.path.exists(db):
+        raise DatabaseError(db, None, "no such database file")
     if not os.path.isfile(db):
-        raise ScenarioError(db, None, "no such database file")
+        raise DatabaseError(db, None, "is not a regular file")
     try:
         conn = sqlite3.connect(f"file:{db}?mode=ro", uri=True)
+        if schema_version(conn, db) is None:
+            raise DatabaseError(db, None, "an empty database (no runs)")
         conn.execute("SELECT count(*) FROM runs").fetchone()
     except sqlite3.DatabaseError as e:
-        raise ScenarioError(db, None, f"not a bench database: {e}") from None
+        raise DatabaseError(db, None, f"not a bench database: {e}") from None
     return conn
+
+
+def _experiments(conn: sqlite3.Connection, db: str, name: str | None) -> dict[int, str]:
+    """The experiments selected: one by ``name``, or all."""
+    exps = dict(conn.execute("SELECT id, name FROM experiments ORDER BY id").fetchall())
+    if name is None:
+        return exps
+    chosen = {i: n for i, n in exps.items() if n == name}
+    if not chosen:
+        raise DatabaseError(db, "--name", f"no experiment named {name!r} (experiments: "
+                            f"{', '.join(exps.values()) or 'none'})")
+    return chosen
 
 
 def config_label(planner: str, options: str, sensor_range) -> str:
     """``NAME:KEY=VALUE...`` as ``--planners`` takes it, plus `` d=R`` for a swept range."""
     import json
 
-    label = planner
-    for key, value in sorted(json.loads(options or "{}").items()):
-        shown = str(value).lower() if isinstance(value, bool) else value
-        label += f":{key}={shown}"
+    label = format_label(planner, json.loads(options or "{}"))
     if sensor_range is not None:
         label += f" d={sensor_range:g}"
     return label
@@ -80,24 +99,33 @@ def noise_label(noise: str) -> str:
     return ",".join(f"{k}={v:g}" for k, v in sorted(d.items()))
 
 
-def load_groups(db: str) -> list[Group]:
+def load_groups(db: str, name: str | None = None) -> list[Group]:
+    """The groups of experiment ``name``, or of all (each label prefixed by its experiment
+    when the database holds several)."""
     conn = _open(db)
+    exps = _experiments(conn, db, name)
     rows = conn.execute(
         "SELECT c.planner, c.options, c.sensor_range, r.map, r.status, r.path_length, "
-        "r.optimal_length, r.steps, r.planning_time_s, r.noise, r.reachable FROM runs r "
-        "JOIN planner_configs c ON c.id = r.config_id ORDER BY r.map, c.id").fetchall()
+        "r.optimal_length, r.steps, r.planning_time_s, r.noise, r.reachable, r.experiment_id "
+        "FROM runs r JOIN planner_configs c ON c.id = r.config_id ORDER BY r.map, c.id"
+    ).fetchall()
     conn.close()
+    several = len({r[-1] for r in rows if r[-1] in exps}) > 1
     groups: dict[tuple[str, str, str], Group] = {}
-    for planner, options, d, mp, status, length, opt, steps, ptime, noise, reachable in rows:
+    for planner, options, d, mp, status, length, opt, steps, ptime, noise, reachable, exp in rows:
+        if exp not in exps:
+            continue
         if status == "unreachable" and reachable == 0:
             status = CORRECT_UNREACHABLE
         label = config_label(planner, options, d)
+        if several:
+            label = f"{exps[exp]}/{label}"
         nl = noise_label(noise)
         g = groups.setdefault((label, mp, nl), Group(planner, label, mp, noise=nl))
         g.statuses[status] = g.statuses.get(status, 0) + 1
         if status == "reached" and opt:
             g.ratios.append(length / opt)
-        if steps:
+        if steps and ptime is not None:
             g.per_step.append(ptime / steps)
     return list(groups.values())
 
@@ -128,17 +156,21 @@ def _f(x: float, digits: int = 3) -> str:
 def table(groups: list[Group]) -> str:
     """A markdown table: one line per planner configuration and map."""
     noisy = any(g.noise for g in groups)
+    timed = any(TIMEOUT in g.statuses for g in groups)
     lines = ["| map | planner | " + ("noise | " if noisy else "") + "runs | success "
-             "| median ÷ opt | p90 ÷ opt | failures | planning / step (ms) |",
-             "|---|---|" + ("---|" if noisy else "") + "---:|---:|---:|---:|---|---:|"]
+             "| median ÷ opt | p90 ÷ opt | failures | " + ("timeout | " if timed else "")
+             + "planning / step (ms) |",
+             "|---|---|" + ("---|" if noisy else "") + "---:|---:|---:|---:|---|"
+             + ("---:|" if timed else "") + "---:|"]
     ordered = sorted(groups, key=lambda g: (g.map, g.config, g.noise))
     for g in ordered + sorted(pooled(groups), key=lambda g: (g.config, g.noise)):
         fails = ", ".join(f"{s} {n}" for s, n in sorted(g.statuses.items())
-                          if s not in ("reached", CORRECT_UNREACHABLE))
+                          if s not in ("reached", CORRECT_UNREACHABLE, TIMEOUT))
         noise = f"{g.noise or 'none'} | " if noisy else ""
+        timeouts = f"{g.statuses.get(TIMEOUT, 0)} | " if timed else ""
         lines.append(f"| {g.map} | {g.config} | {noise}{g.runs} | {100 * g.success:.1f} % "
                      f"| {_f(g.quantile(0.5))} | {_f(g.quantile(0.9))} | {fails or '-'} "
-                     f"| {_f(1e3 * g.step_time, 4)} |")
+                     f"| {timeouts}{_f(1e3 * g.step_time, 4)} |")
     return "\n".join(lines)
 
 
@@ -174,12 +206,14 @@ def pivot(groups: list[Group]) -> str:
     return "\n".join(lines)
 
 
-def write_csv(db: str, path: str) -> int:
+def write_csv(db: str, path: str, name: str | None = None) -> int:
     conn = _open(db)
-    rows = conn.execute(
+    exps = _experiments(conn, db, name)
+    rows = [(*r[:-1], exps[r[-1]]) for r in conn.execute(
         "SELECT r.map, r.row, c.planner, r.status, r.path_length, r.optimal_length, r.steps, "
-        "r.planning_time_s FROM runs r JOIN planner_configs c ON c.id = r.config_id "
-        "ORDER BY r.map, r.row, c.id").fetchall()
+        "r.planning_time_s, r.experiment_id FROM runs r JOIN planner_configs c ON "
+        "c.id = r.config_id ORDER BY r.experiment_id, r.map, r.row, c.id").fetchall()
+        if r[-1] in exps]
     conn.close()
     try:
         with open(path, "w", newline="", encoding="utf-8") as f:

@@ -15,7 +15,9 @@ from dataclasses import MISSING, dataclass, field, fields
 from typing import ClassVar
 
 from nspmr.core.actions import Action, Event
+from nspmr.core.errors import OptionError
 from nspmr.core.observation import Observation, Point, SensorConfig
+from nspmr.planners.options import MAX_RAYS, option, spec_of
 
 
 @dataclass
@@ -24,21 +26,32 @@ class Planner(ABC):
 
     ``step`` is the robot's length delta (m) and ``sensor_range`` the range d
     (m); both come from the scenario unless overridden.  Subclasses add their
-    own options as further fields with defaults.
+    own options as further fields made with :func:`~nspmr.planners.options.option`,
+    which declares each option's type and range; a value outside them raises
+    :class:`~nspmr.core.errors.OptionError` naming the planner and the key.
     """
 
     name: ClassVar[str] = ""
     #: the source, printed by ``nspmr list``
     reference: ClassVar[str] = ""
+    #: the planner's own version (a plugin's); "" means the version of the package it ships in
+    version: ClassVar[str] = ""
 
-    step: float = 0.2
-    sensor_range: float = 1.0
-    rays: int | None = None   # ring size; None: the planner's default
+    step: float = option(0.2, low=0.0, low_open=True, doc="robot length delta (m)")
+    sensor_range: float = option(1.0, low=0.0, low_open=True, doc="range d of every ray (m)")
+    rays: int | None = option(None, kind="int", low=1, high=MAX_RAYS,
+                              doc="ring size; none: the planner's default")
     events: list[Event] = field(default_factory=list, init=False, repr=False)
 
     def __post_init__(self) -> None:
-        # options keep the type of their defaults (a bool stays a bool, a number a number)
         for f in fields(self):
+            spec = spec_of(f) if f.init else None
+            if spec is not None:                 # the declared type and range
+                bad = spec.problem(getattr(self, f.name))
+                if bad:
+                    raise OptionError(self.name or type(self).__name__, f.name, bad)
+                continue
+            # an undeclared option keeps the type of its default
             if not f.init or f.default is MISSING or f.default is None:
                 continue
             v = getattr(self, f.name)

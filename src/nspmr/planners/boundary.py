@@ -40,6 +40,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from nspmr.planners.options import option
 from nspmr.core.observation import Observation, Point, SensorConfig
 from .base import Planner
 
@@ -328,8 +329,10 @@ class BoundaryFollower:
 class BoundaryFollowingPlanner(Planner):
     """What every planner that follows boundaries shares: standoff, turn side, dense ring."""
 
-    standoff: float = 0.3   # distance kept from the boundary while following (m)
-    turn: str = "left"      # at a hit point: turn left, keeping the obstacle on the right
+    standoff: float = option(0.3, low=0.0, low_open=True,
+                             doc="distance kept from the boundary while following (m)")
+    turn: str = option("left", choices=("left", "right"),
+                       doc="at a hit point: turn left, keeping the obstacle on the right")
 
     def __post_init__(self) -> None:
         super().__post_init__()

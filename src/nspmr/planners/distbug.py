@@ -68,6 +68,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+from nspmr.planners.options import option
 from nspmr.core.observation import Observation, Point, SensorConfig
 from .base import Action
 from .boundary import BoundaryFollowingPlanner, dense_ring, free_clearance, free_travel
@@ -78,7 +79,8 @@ class DistBug(BoundaryFollowingPlanner):
     name = "distbug"
     reference = "Kamon & Rivlin 1997, DistBug"
 
-    leave_step: float | None = None   # Step of condition 2b (m); None: min(step, standoff)
+    leave_step: float | None = option(None, kind="float", low=0.0, low_open=True,
+                                      doc="Step of condition 2b (m); None: min(step, standoff)")
 
     def __post_init__(self) -> None:
         super().__post_init__()

@@ -121,6 +121,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from nspmr.planners.options import option
 from nspmr.core.observation import Observation, Point, SensorConfig
 from .base import Action, Planner
 
@@ -153,7 +154,8 @@ class DStarLite(Planner):
     reference = ("Koenig & Likhachev, D* Lite, AAAI 2002 (Fig. 4, optimised version); "
                  "IEEE T-RO 21(3) 2005")
 
-    cell: float | None = None    # side of a grid cell (m); None: the lattice pitch step / 2
+    cell: float | None = option(None, kind="float", low=0.0, low_open=True,
+                                doc="side of a grid cell (m); None: the lattice pitch step / 2")
 
     def __post_init__(self) -> None:
         super().__post_init__()

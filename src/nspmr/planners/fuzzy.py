@@ -106,6 +106,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from nspmr.planners.options import MAX_RAYS, option
 from nspmr.core.observation import Observation, Point, SensorConfig
 from .base import Action, Planner
 
@@ -246,14 +247,25 @@ class Fuzzy(Planner):
     name = "fuzzy"
     reference = "Li & Choi 2013, fuzzy obstacle avoidance (24 rules), approach [19] of the paper"
 
-    near: float = 0.3        # an obstacle nearer than this is fully "near" (m)
-    far: float = 0.8         # ... farther than this fully "far" (m; capped at the range)
-    front_cone: float = 30.0  # half-width of the front cone (deg)
-    side_cone: float = 90.0  # outer edge of the left and right cones (deg)
-    margin: float = 0.1      # every move stops this short of its ray's reading (m)
-    cell: float = 0.5        # loop watchdog: cell of the coarse position grid (m)
-    revisits: int = 5        # loop watchdog: entries allowed into one (cell, heading bin)
-    patience: int = 1500     # progress watchdog: steps allowed without getting a cell nearer
+    #: each of the five cones needs a ray: at least a ray every 45 degrees
+    rays: int | None = option(None, kind="int", low=8, high=MAX_RAYS,
+                              doc="ring size (at least 8); none: 72")
+    near: float = option(0.3, low=0.0, low_open=True,
+                         doc="an obstacle nearer than this is fully 'near' (m)")
+    far: float = option(0.8, low=0.0, low_open=True,
+                        doc="... farther than this fully 'far' (m; capped at the range)")
+    front_cone: float = option(30.0, low=0.0, low_open=True, high=180.0,
+                               doc="half-width of the front cone (deg)")
+    side_cone: float = option(90.0, low=0.0, low_open=True, high=180.0,
+                              doc="outer edge of the left and right cones (deg)")
+    margin: float = option(0.1, low=0.0, low_open=True,
+                           doc="every move stops this short of its ray's reading (m)")
+    cell: float = option(0.5, low=0.0, low_open=True,
+                         doc="loop watchdog: cell of the coarse position grid (m)")
+    revisits: int = option(5, low=1, high=10**12,
+                           doc="loop watchdog: entries allowed into one (cell, heading bin)")
+    patience: int = option(1500, low=1, high=10**12,
+                           doc="progress watchdog: steps allowed without getting a cell nearer")
 
     def __post_init__(self) -> None:
         super().__post_init__()

@@ -63,6 +63,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+from nspmr.planners.options import option
 from nspmr.core.observation import Observation, Point, SensorConfig
 from .base import Action, Planner
 
@@ -93,17 +94,19 @@ class NSPMR(Planner):
     name = "nspmr"
     reference = "Nguyen & Le, NSPMR, sec. 4.1 (Eqs. 2-4, Table 1, rules I-III)"
 
-    rule_i: bool = True
-    rule_ii: bool = True
-    rule_iii: bool = True
-    literal_eq3: bool = False
+    rule_i: bool = option(True, doc="rule I: prefer the goal direction (Eq. 4)")
+    rule_ii: bool = option(True, doc="rule II: mark lattice points left behind")
+    rule_iii: bool = option(True, doc="rule III: mark dead ends")
+    literal_eq3: bool = option(False, doc="Eq. 3 as printed")
     #: changing worlds (not in the paper, off by default): seconds after which an
     #: exhausted search forgets its rule II and III marks and starts again
-    forget_after: float | None = None
-    retries: int = 10
+    forget_after: float | None = option(None, kind="float", low=0.0, low_open=True,
+                                        doc="seconds; none: never forget")
+    retries: int = option(10, low=0, high=10**12, doc="searches after forgetting")
     #: changing worlds (off by default): within this distance of an obstacle, look
     #: twice (wait one step's time) before moving, and avoid rays that shrank
-    caution: float | None = None
+    caution: float | None = option(None, kind="float", low=0.0, low_open=True,
+                                   doc="m; none: no caution")
 
     def __post_init__(self) -> None:
         super().__post_init__()

@@ -117,6 +117,7 @@ import heapq
 import math
 from dataclasses import dataclass
 
+from nspmr.planners.options import option
 from nspmr.core.observation import Observation, Point, SensorConfig
 from .base import Action, Planner
 from .nspmr import ANGLES, DI, DJ
@@ -589,11 +590,14 @@ class NSPMRM(Planner):
                  "D* Lite (Koenig & Likhachev 2002) in traps, goal-ray flights and "
                  "line-of-sight shortcuts (Theta*, Nash et al. 2007)")
 
-    flights: bool = True        # Eq. 4 with the goal ray itself as a direction (any angle)
-    any_angle: bool = True      # shortcuts through certified free space while planning
-    clearance: float = 0.25     # margin of a shortcut, in lattice pitches (delta / 2)
-    lookahead: float = 3.0      # how far along the plan a shortcut may reach, in sensor ranges
-    penalty: float = 1000.0     # extra cost (m) of moving into a suspect lattice point
+    flights: bool = option(True)        # Eq. 4 with the goal ray itself as a direction (any angle)
+    any_angle: bool = option(True)      # shortcuts through certified free space while planning
+    clearance: float = option(0.25, low=0.0,
+                              doc="margin of a shortcut, in lattice pitches (delta / 2)")
+    lookahead: float = option(3.0, low=0.0,
+                              doc="how far along the plan a shortcut may reach, in sensor ranges")
+    penalty: float = option(1000.0, low=0.0,
+                            doc="extra cost (m) of moving into a suspect lattice point")
 
     def __post_init__(self) -> None:
         super().__post_init__()

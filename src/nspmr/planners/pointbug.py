@@ -94,6 +94,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from nspmr.planners.options import option
 from nspmr.core.observation import Observation, Point, SensorConfig
 from .base import Action, Planner
 
@@ -272,10 +273,13 @@ class PointBug(Planner):
     name = "pointbug"
     reference = "Buniyamin, Wan Ngah, Sariff & Mohamad 2011, PointBug"
 
-    standoff: float = 0.3     # distance kept from a sudden point's edge (m)
-    unlimited: bool = False   # True: a 1e4 m ring, the source's unlimited range
-    scan: str = "ccw"         # sweep direction from the target bearing: "ccw" or "cw"
-    choice: str = "nearest"   # later output points: "nearest" (step 4) or "first" (NSPMR's reading)
+    standoff: float = option(0.3, low=0.0, low_open=True,
+                             doc="distance kept from a sudden point's edge (m)")
+    unlimited: bool = option(False)   # True: a 1e4 m ring, the source's unlimited range
+    scan: str = option("ccw", choices=("ccw", "cw"),
+                       doc="sweep direction from the target bearing: 'ccw' or 'cw'")
+    choice: str = option("nearest", choices=("nearest", "first"),
+                         doc="later output points: 'nearest' (step 4) or 'first' (NSPMR's reading)")
 
     def __post_init__(self) -> None:
         super().__post_init__()

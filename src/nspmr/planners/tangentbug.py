@@ -136,6 +136,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from nspmr.planners.options import option
 from nspmr.core.observation import Observation, Point, SensorConfig
 from .base import Action
 from .boundary import BoundaryFollower, BoundaryFollowingPlanner, distance, free_clearance
@@ -311,7 +312,7 @@ class TangentBug(BoundaryFollowingPlanner):
     name = "tangentbug"
     reference = "Kamon, Rivlin & Rimon, TangentBug (ICRA 1996; IJRR 17(9) 1998)"
 
-    choose_side: bool = True   # follow in the direction of the node last pursued (step 3)
+    choose_side: bool = option(True)   # follow in the direction of the node last pursued (step 3)
 
     def __post_init__(self) -> None:
         super().__post_init__()

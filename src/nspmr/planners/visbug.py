@@ -98,6 +98,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from nspmr.planners.options import option
 from nspmr.core.observation import Observation, Point, SensorConfig
 from .base import Action
 from .boundary import (DI, DJ, BoundaryFollower, dense_ring, distance, free_clearance,
@@ -212,7 +213,8 @@ class VisBug(Bug2):
     name = "visbug"
     reference = "Lumelsky & Skewis 1990, VisBug-21"
 
-    lookahead: int = 2000   # most virtual moves of the step-4 look-ahead per decision
+    lookahead: int = option(2000, low=0, high=10**12,
+                            doc="most virtual moves of the step-4 look-ahead per decision")
 
     def __post_init__(self) -> None:
         super().__post_init__()
