@@ -217,8 +217,23 @@ class _Alarm(BaseException):
     so that nothing that catches a planner's exceptions takes it for one)."""
 
 
+#: after a first alarm, how often it rings again until it lands in plain Python code (one
+#: that rings inside a C callback, e.g. numba's compiler, is ignored by Python)
+_ALARM_REPEAT_S = 0.05
+
+
+_armed = False
+
+
 def _on_alarm(signum, frame):
-    raise _Alarm()
+    if _armed:
+        signal.setitimer(signal.ITIMER_REAL, _ALARM_REPEAT_S)
+        raise _Alarm()
+
+
+def _unraisable(info) -> None:
+    if not isinstance(info.exc_value, _Alarm):
+        sys.__unraisablehook__(info)
 
 
 def _simulate(scen, task: Task, noise):
@@ -231,13 +246,18 @@ def _simulate(scen, task: Task, noise):
     if threading.current_thread() is not threading.main_thread():
         raise InputError("--timeout", None, "needs a worker process of its own here "
                          "(not a thread, e.g. a Dask thread worker)")
-    old = signal.signal(signal.SIGALRM, _on_alarm)
+    global _armed
+    old, old_hook = signal.signal(signal.SIGALRM, _on_alarm), sys.unraisablehook
+    sys.unraisablehook = _unraisable
+    _armed = True
     signal.setitimer(signal.ITIMER_REAL, task.timeout)
     try:
         return simulate(scen, task.config, **kwargs)
     finally:
+        _armed = False
         signal.setitimer(signal.ITIMER_REAL, 0)
         signal.signal(signal.SIGALRM, old)
+        sys.unraisablehook = old_hook
 
 
 def run_task(task: Task) -> dict:
