@@ -433,3 +433,17 @@ def test_two_writers_share_the_work_and_print_true_counts(tmp_path):
     assert len(final) == 80 and len({k for k, *_ in final}) == 80
     with sqlite3.connect(db) as c:
         assert c.execute("SELECT count(*) FROM claims").fetchone() == (0,)
+
+
+def test_shipped_files_are_written_once_per_digest(tmp_path, monkeypatch):
+    import tempfile
+
+    monkeypatch.setattr(tempfile, "tempdir", str(tmp_path))
+    files = [("/far/away/m.map", "abc123", b"type octile\n"), ("/far/s.scen", "def456", b"v 1\n")]
+    got = b._materialize(files)
+    assert got == {"/far/away/m.map": str(tmp_path / "nspmr-bench-abc123" / "m.map"),
+                   "/far/s.scen": str(tmp_path / "nspmr-bench-def456" / "s.scen")}
+    assert (tmp_path / "nspmr-bench-abc123" / "m.map").read_bytes() == b"type octile\n"
+    os.utime(got["/far/s.scen"], (0, 0))
+    assert b._materialize(files[1:]) == {"/far/s.scen": got["/far/s.scen"]}
+    assert os.stat(got["/far/s.scen"]).st_mtime == 0          # not written again

@@ -171,8 +171,12 @@ def build_parser() -> argparse.ArgumentParser:
                        description="Run planners over maps and scenario files, built-in or "
                        "YAML scenarios and generated suites, at one or more sensor ranges, and "
                        "store every run in an SQLite database (experiments, planner_configs, "
-                       "runs). Runs are written as they finish; started again, a sweep skips "
-                       "what is stored. Local worker processes by default, or a Dask cluster.")
+                       "runs; schema version 2, a 0.1 database is migrated). Runs are stored "
+                       "per experiment (--name) as they finish; started again with the same "
+                       "--name, a sweep skips what that experiment holds. Tasks are claimed "
+                       "before they run, so two sweeps on one database share the work. Local "
+                       "worker processes (which exit with this process) by default, or a Dask "
+                       "cluster. See docs/benchmarks.md.")
     p.add_argument("--map", action="append", default=[], metavar="FILE.map",
                    help="a MovingAI map (repeatable; each with the --scen at the same position)")
     p.add_argument("--scen", action="append", default=[], metavar="FILE.scen",
@@ -224,7 +228,10 @@ def build_parser() -> argparse.ArgumentParser:
                        "maps: success rate (goals reached, plus correct 'unreachable' verdicts "
                        "on worlds the reference planner labelled unreachable), median and 90th "
                        "percentile of path length / optimum over the successful runs, failures "
-                       "by status, and the median planning time per step.")
+                       "by status, runs stopped by 'bench --timeout' in a column of their own, "
+                       "and the median planning time per step. Every experiment of the "
+                       "database (labelled EXPERIMENT/CONFIG when there are several), or one "
+                       "with --name.")
     p.add_argument("db", metavar="DB", help="a database written by 'nspmr bench'")
     p.add_argument("--name", metavar="NAME", help="report only this experiment (default: all, "
                    "each labelled by its experiment when there are several)")

@@ -30,8 +30,9 @@ table, a ``planner_configs`` table, and a ``runs`` table with one row per run
   exit when the coordinating process dies, or on a Dask distributed cluster
   (``dask``: an address, or ``"local"`` for a LocalCluster on this machine).
   A task is a plain picklable record; workers need nspmr (and any plugin
-  planner, through its entry point) installed and the map files at the same
-  paths.
+  planner, through its entry point) installed.  On Dask, each MovingAI map
+  and .scen file is scattered to every worker once (a task carries only a
+  reference to it); other scenario files must be at the same path.
 """
 
 from __future__ import annotations
@@ -260,11 +261,38 @@ def _simulate(scen, task: Task, noise):
         sys.unraisablehook = old_hook
 
 
-def run_task(task: Task) -> dict:
-    """Run one task (in a worker) and return the row to store."""
+def _materialize(files: Sequence[tuple[str, str, bytes]]) -> dict[str, str]:
+    """Write shipped files (original path, digest, bytes) once per worker and digest; return
+    original path -> local copy."""
+    import tempfile
+
+    out = {}
+    for original, digest, data in files:
+        folder = os.path.join(tempfile.gettempdir(), f"nspmr-bench-{digest}")
+        local = os.path.join(folder, os.path.basename(original))
+        if not os.path.isfile(local):
+            os.makedirs(folder, exist_ok=True)
+            tmp = f"{local}.{os.getpid()}.part"
+            with open(tmp, "wb") as f:
+                f.write(data)
+            os.replace(tmp, local)
+        out[original] = local
+    return out
+
+
+def run_shipped_task(task: Task, files: Sequence[tuple[str, str, bytes]]) -> dict:
+    """:func:`run_task` on a worker that got the map files from the coordinator."""
+    return run_task(task, _materialize(files))
+
+
+def run_task(task: Task, paths: dict[str, str] | None = None) -> dict:
+    """Run one task (in a worker) and return the row to store; ``paths`` maps a file of
+    the task to a local copy of it."""
     t0 = time.perf_counter()
     w = task.world
-    scen = _scenario(w.kind, w.source, w.scen, w.row, w.seed)
+    paths = paths or {}
+    scen = _scenario(w.kind, paths.get(w.source, w.source),
+                     paths.get(w.scen, w.scen) if w.scen else None, w.row, w.seed)
     optimal = w.optimal
     if optimal is None:
         optimal = shortest_path(scen).length
@@ -718,8 +746,30 @@ class _Dask:
             except (OSError, TimeoutError, ValueError) as e:
                 raise DatabaseError(address, "--dask", f"cannot reach the scheduler: {e}") \
                     from None
+        self.shipped: dict[str, object] = {}
+
+    def _files(self, task: Task) -> list:
+        """The map and .scen files of a MovingAI task, each scattered to every worker once
+        (a future per file, keyed by the file's digest), so that a task carries only a
+        reference and workers need no copy of the maps at the same path."""
+        w = task.world
+        if w.kind != "movingai":
+            return []
+        out = []
+        for path in (w.source, w.scen):
+            if path not in self.shipped:
+                with open(path, "rb") as f:
+                    data = f.read()
+                digest = hashlib.sha1(data).hexdigest()[:16]
+                self.shipped[path] = self.client.scatter((path, digest, data), broadcast=True,
+                                                         hash=False)
+            out.append(self.shipped[path])
+        return out
 
     def submit(self, task: Task):
+        files = self._files(task)
+        if files:
+            return self.client.submit(run_shipped_task, task, files, pure=False)
         return self.client.submit(run_task, task, pure=False)
 
     def wait(self, futures: set) -> set:
