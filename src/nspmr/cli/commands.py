@@ -10,7 +10,7 @@ import sys
 
 from nspmr._version import __version__
 from nspmr.api import simulate
-from nspmr.cli.parser import UsageError, _load, _option, _positive_float
+from nspmr.cli.parser import UsageError, _load, _positive_float
 from nspmr.planners import PLANNERS, PlannerConfig
 from nspmr.scenarios.spec import Scenario
 from nspmr.sim.result import Result

@@ -26,11 +26,10 @@ registered planner.
 
 from __future__ import annotations
 
-import math
 import pickle
 import sys
 import types
-from dataclasses import fields, is_dataclass
+from dataclasses import is_dataclass
 
 from nspmr.core.actions import Action
 from nspmr.core.errors import NspmrError

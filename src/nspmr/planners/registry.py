@@ -35,7 +35,6 @@ PLANNERS: dict[str, type[Planner]] = {}
 #: where each planner came from: "built-in", "entry point DIST VERSION" or "registered"
 ORIGINS: dict[str, str] = {}
 _VERSIONS: dict[str, str] = {}
-_plugins_loaded = False
 
 
 def _check_class(cls: Any) -> str:
@@ -83,7 +82,6 @@ def load_plugins() -> list[str]:
     with a warning naming its entry point: a broken third-party package must
     not stop nspmr itself.
     """
-    global _plugins_loaded
     from importlib.metadata import entry_points
 
     found = []
@@ -109,7 +107,6 @@ def load_plugins() -> list[str]:
                           stacklevel=2)
             continue
         found.append(ep.name)
-    _plugins_loaded = True
     return found
 
 
