@@ -325,11 +325,14 @@ def test_claims_of_live_and_dead_processes(tmp_path):
     store = b.Store(db)
     exp = store.experiment("x", "cmd")
     host = __import__("socket").gethostname()
-    dead, live = f"{host}:999999999", f"{host}:{os.getppid()}"
+    parent = os.getppid()
+    dead, live = f"{host}:999999999:1", f"{host}:{parent}:{b._started(parent)}"
+    reused = f"{host}:{parent}:1"                              # the pid, started another time
     assert store.claim(exp, ["k1", "k2"], me=dead) == (["k1", "k2"], 0, 0)
     assert store.claim(exp, ["k3"], me=live) == (["k3"], 0, 0)
-    mine, stored, held = store.claim(exp, ["k1", "k2", "k3"])
-    assert (mine, stored, held) == (["k1", "k2"], 0, 1)     # the dead one's are taken over
+    assert store.claim(exp, ["k4"], me=reused) == (["k4"], 0, 0)
+    mine, stored, held = store.claim(exp, ["k1", "k2", "k3", "k4"])
+    assert (mine, stored, held) == (["k1", "k2", "k4"], 0, 1)  # the dead ones' are taken over
     store.close()
 
 

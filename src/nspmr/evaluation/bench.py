@@ -136,7 +136,7 @@ CREATE INDEX IF NOT EXISTS runs_by_config ON runs (config_id, map);
 CREATE TABLE IF NOT EXISTS claims (
     experiment_id INTEGER NOT NULL REFERENCES experiments(id),
     task_key TEXT NOT NULL,
-    claimed_by TEXT NOT NULL,       -- host:pid of the coordinating process
+    claimed_by TEXT NOT NULL,       -- host:pid:start time of the coordinating process
     claimed_at TEXT NOT NULL,
     PRIMARY KEY (experiment_id, task_key)
 );
@@ -411,24 +411,33 @@ def _now() -> str:
     return time.strftime("%Y-%m-%dT%H:%M:%S%z")
 
 
+def _started(pid: int) -> str:
+    """When process ``pid`` started (clock ticks since boot, from /proc on Linux), or ""."""
+    try:
+        with open(f"/proc/{pid}/stat") as f:
+            return f.read().rsplit(")", 1)[1].split()[19]
+    except (OSError, IndexError):
+        return ""
+
+
 def _me() -> str:
-    return f"{socket.gethostname()}:{os.getpid()}"
+    """host:pid:start of this process (the start time tells a reused pid apart)."""
+    pid = os.getpid()
+    return f"{socket.gethostname()}:{pid}:{_started(pid)}"
 
 
 def _alive(claimed_by: str) -> bool:
     """Whether the process of a claim still runs (one on another host counts as alive)."""
-    host, _, pid = claimed_by.rpartition(":")
+    host, pid, started = (claimed_by.split(":") + ["", ""])[:3]
     if host != socket.gethostname():
         return True
     try:
         os.kill(int(pid), 0)
-    except ProcessLookupError:
+    except (ProcessLookupError, ValueError, OverflowError):
         return False
     except PermissionError:
-        return True
-    except ValueError:
-        return False
-    return True
+        pass
+    return not started or started == _started(int(pid))
 
 
 class Store:
