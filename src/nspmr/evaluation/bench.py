@@ -803,6 +803,10 @@ class Counts:
     elsewhere: int = 0        # claimed by another live process, left to it
     timeouts: int = 0         # of ``ran``, stopped by the timeout
 
+    def __getitem__(self, key: str) -> int:
+        """``counts["ran"]``, as the dict that ``bench`` returned before 0.2."""
+        return self.as_dict()[key]
+
     def as_dict(self) -> dict:
         return {"total": self.total, "skipped": self.skipped, "ran": self.ran,
                 "elsewhere": self.elsewhere, "timeouts": self.timeouts}
