@@ -329,7 +329,8 @@ def test_grid_rows_of_one_map_share_a_world(tmp_path):
 def test_simulate_names_the_bad_argument(kwargs, key):
     with pytest.raises(InputError) as e:
         nspmr.simulate("paper-1", **kwargs)
-    assert str(e.value).startswith(f"simulate: {key}"), str(e.value)
+    # an option's value is checked by the planner's declared range: "nspmr: rays: ..."
+    assert str(e.value).startswith((f"simulate: {key}", f"{key}: ")), str(e.value)
     assert len(str(e.value).splitlines()) == 1
 
 

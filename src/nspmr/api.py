@@ -10,7 +10,7 @@ from dataclasses import replace
 
 from nspmr.core.errors import InputError, OptionError
 from nspmr.core.observation import Point
-from nspmr.planners import PLANNERS, Planner, make_planner
+from nspmr.planners import PLANNERS, Planner, PlannerConfig, make_planner
 from nspmr.scenarios.catalogue import BUILTIN
 from nspmr.scenarios.spec import (Robot, Scenario, ScenarioError, check_point, read_scenario,
                                   validate_placement)
@@ -217,8 +217,9 @@ def simulate(scenario: Scenario | str | os.PathLike, planner: str | Planner = "n
     """Run one planner on one scenario and return its :class:`Result`.
 
     ``scenario`` is a :class:`Scenario`, a built-in name or a YAML path.
-    ``planner`` is a registered name (``nspmr.PLANNERS``) or a ready
-    :class:`Planner` instance.  ``sensor_range``, ``step`` and ``noise``
+    ``planner`` is a registered name (``nspmr.PLANNERS``), a configuration
+    (``"nspmr:forget_after=5"`` or a :class:`PlannerConfig`, whose options win
+    over keyword options) or a ready :class:`Planner` instance.  ``sensor_range``, ``step`` and ``noise``
     override the scenario's; further keyword arguments are the planner's own
     options.  ``goal_tolerance`` defaults to 1e-6 m, or 0.25 m with odometry
     noise.  ``timeout`` bounds the run's wall-clock time in seconds (status
@@ -259,7 +260,10 @@ def simulate(scenario: Scenario | str | os.PathLike, planner: str | Planner = "n
     if timeout is not None:
         timeout = _positive_arg(timeout, "simulate", "timeout")
     scen = scen.with_overrides(step=step, sensor_range=sensor_range)
-    if isinstance(planner, str):
+    if isinstance(planner, PlannerConfig) or (isinstance(planner, str) and ":" in planner):
+        config = planner if isinstance(planner, PlannerConfig) else PlannerConfig.parse(planner)
+        planner = _make(config.name, scen, {**options, **dict(config.options)})
+    elif isinstance(planner, str):
         planner = _make(planner, scen, options)
     elif isinstance(planner, Planner):
         if options:
@@ -268,8 +272,8 @@ def simulate(scenario: Scenario | str | os.PathLike, planner: str | Planner = "n
         _follow_scenario(planner, scen)
     else:
         raise InputError("simulate", "planner", "expected a planner name (" + ", ".join(PLANNERS)
-                         + f") or a Planner instance, got {type(planner).__name__} "
-                         f"{planner!r:.60}")
+                         + f"), a PlannerConfig or a Planner instance, got "
+                         f"{type(planner).__name__} {planner!r:.60}")
     if max_steps is None:
         max_steps = default_max_steps(scen)
     world = world_for(scen.obstacles, scen.bounds, scen.grid, scen.dynamic_obstacles)

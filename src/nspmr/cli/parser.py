@@ -108,19 +108,12 @@ _positive_int = _int_at_least(1)
 _nonneg_int = _int_at_least(0)
 
 
-def _option(text: str) -> tuple[str, object]:
+def _option(text: str) -> tuple[str, str]:
+    """``KEY=VALUE``; the value stays text until the planner's declared kind reads it."""
     key, sep, value = text.partition("=")
-    if not sep or not key:
+    if not sep or not key.strip():
         raise argparse.ArgumentTypeError(f"expected KEY=VALUE, got {text!r}")
-    low = value.lower()
-    if low in ("true", "false"):
-        return key, low == "true"
-    for cast in (int, float):
-        try:
-            return key, cast(value)
-        except ValueError:
-            pass
-    return key, value
+    return key.strip(), value
 
 
 def _point_arg(flag: str):
@@ -243,8 +236,12 @@ def build_parser() -> argparse.ArgumentParser:
                        description="Run planners over maps and scenario files, built-in or "
                        "YAML scenarios and generated suites, at one or more sensor ranges, and "
                        "store every run in an SQLite database (experiments, planner_configs, "
-                       "runs). Runs are written as they finish; started again, a sweep skips "
-                       "what is stored. Local worker processes by default, or a Dask cluster.",
+                       "runs; schema version 2, a 0.1 database is migrated). Runs are stored "
+                       "per experiment (--name) as they finish; started again with the same "
+                       "--name, a sweep skips what that experiment holds. Tasks are claimed "
+                       "before they run, so two sweeps on one database share the work. Local "
+                       "worker processes (which exit with this process) by default, or a Dask "
+                       "cluster. See docs/benchmarks.md.",
                        epilog=STATUSES_EPILOG,
                        formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--map", action="append", default=[], metavar="FILE.map",
@@ -276,8 +273,16 @@ def build_parser() -> argparse.ArgumentParser:
                    help="take N rows spread evenly over each .scen file (every k-th row)")
     p.add_argument("--max-steps", type=_positive_int, metavar="N", help="safety bound per run")
     p.add_argument("--db", required=True, metavar="FILE.sqlite", help="the results database")
-    p.add_argument("--name", default="bench", help="experiment name (default: bench); the "
-                   "same name resumes the same experiment")
+    p.add_argument("--name", default="bench", help="experiment name (default: bench). "
+                   "Experiments are separate: runs are stored per experiment, and another name "
+                   "runs everything again. Started again with the same name, a sweep resumes "
+                   "that experiment (it keeps its first command and records the resume), "
+                   "and two sweeps of one name on one database share the work")
+    p.add_argument("--timeout", type=_positive_float("--timeout"), metavar="SECONDS",
+                   help="wall-clock bound of each run; a run stopped by it is stored with status "
+                   "'timeout', reported apart, and run again on resume")
+    p.add_argument("--keep-timeouts", action="store_true",
+                   help="on resume, keep the stored 'timeout' runs instead of running them again")
     p.add_argument("--workers", type=_positive_int, metavar="N",
                    help="local worker processes, or Dask LocalCluster workers (default: cores)")
     p.add_argument("--dask", metavar="ADDRESS|local",
@@ -290,8 +295,13 @@ def build_parser() -> argparse.ArgumentParser:
                        "maps: success rate (goals reached, plus correct 'unreachable' verdicts "
                        "on worlds the reference planner labelled unreachable), median and 90th "
                        "percentile of path length / optimum over the successful runs, failures "
-                       "by status, and the median planning time per step.")
+                       "by status, runs stopped by 'bench --timeout' in a column of their own, "
+                       "and the median planning time per step. Every experiment of the "
+                       "database (labelled EXPERIMENT/CONFIG when there are several), or one "
+                       "with --name.")
     p.add_argument("db", metavar="DB", help="a database written by 'nspmr bench'")
+    p.add_argument("--name", metavar="NAME", help="report only this experiment (default: all, "
+                   "each labelled by its experiment when there are several)")
     p.add_argument("--out", metavar="DIR", help="write report.md, lengths.png and success.png here")
     p.add_argument("--csv", metavar="FILE", help="write one CSV row per run")
     p.add_argument("--pivot", action="store_true",

@@ -135,6 +135,7 @@ import numpy as np
 
 from nspmr.core.errors import OptionError, PlannerError
 from nspmr.core.limits import MAX_CELLS
+from nspmr.planners.options import option
 from nspmr.core.observation import Observation, Point, SensorConfig
 from ._lattice import AXIS, COST, DI, DIAG, DJ, LENGTH, SQRT2, octile_cost
 from ._search import INF, IncrementalSearch
@@ -181,7 +182,8 @@ class DStarLite(IncrementalSearch, Planner):
     reference = ("Koenig & Likhachev, D* Lite, AAAI 2002 (Fig. 4, optimised version); "
                  "IEEE T-RO 21(3) 2005")
 
-    cell: float | None = None    # side of a grid cell (m); None: the lattice pitch step / 2
+    cell: float | None = option(None, kind="float", low=0.0, low_open=True,
+                                doc="side of a grid cell (m); None: the lattice pitch step / 2")
 
     def __post_init__(self) -> None:
         super().__post_init__()

@@ -143,6 +143,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from nspmr.planners.options import option
 from nspmr.core.observation import Observation, Point, SensorConfig
 from nspmr.core.errors import PlannerError
 
@@ -320,7 +321,7 @@ class TangentBug(BoundaryFollowingPlanner):
     name = "tangentbug"
     reference = "Kamon, Rivlin & Rimon, TangentBug (ICRA 1996; IJRR 17(9) 1998)"
 
-    choose_side: bool = True   # follow in the direction of the node last pursued (step 3)
+    choose_side: bool = option(True)   # follow in the direction of the node last pursued (step 3)
 
     def __post_init__(self) -> None:
         super().__post_init__()

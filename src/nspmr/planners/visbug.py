@@ -100,6 +100,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from nspmr.planners.options import option
 from nspmr.core.observation import Observation, Point, SensorConfig
 from .base import Action
 from ._lattice import DI, DJ
@@ -215,7 +216,8 @@ class VisBug(Bug2):
     name = "visbug"
     reference = "Lumelsky & Skewis 1990, VisBug-21"
 
-    lookahead: int = 2000   # most virtual moves of the step-4 look-ahead per decision
+    lookahead: int = option(2000, low=0, high=10**12,
+                            doc="most virtual moves of the step-4 look-ahead per decision")
 
     def __post_init__(self) -> None:
         super().__post_init__()
