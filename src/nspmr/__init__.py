@@ -18,17 +18,38 @@ types) < ``world`` < ``planners`` < ``sim`` < ``scenarios`` < ``api`` <
 
 from __future__ import annotations
 
+import importlib
+
 from nspmr import _moved
 from nspmr._version import __version__
-from nspmr.api import default_max_steps, load_scenario, simulate
-from nspmr.core import (Action, InputError, NspmrError, Observation, ScenarioError, SensorConfig,
-                        Status)
-from nspmr.planners import PLANNERS, Planner, make_planner
-from nspmr.scenarios.spec import Scenario
-from nspmr.sim.result import Result
-from nspmr.world.polygon import PolygonWorld
 
 _moved.install()
+
+#: public name -> the module that defines it, imported on first use (module ``__getattr__``,
+#: PEP 562) so that ``import nspmr`` and ``nspmr --help`` load neither numba nor matplotlib
+_LAZY = {
+    "load_scenario": "nspmr.api", "simulate": "nspmr.api", "default_max_steps": "nspmr.api",
+    "Action": "nspmr.core", "InputError": "nspmr.core", "NspmrError": "nspmr.core",
+    "Observation": "nspmr.core", "ScenarioError": "nspmr.core", "SensorConfig": "nspmr.core",
+    "Status": "nspmr.core",
+    "PLANNERS": "nspmr.planners", "Planner": "nspmr.planners", "make_planner": "nspmr.planners",
+    "Scenario": "nspmr.scenarios.spec", "Result": "nspmr.sim.result",
+    "PolygonWorld": "nspmr.world.polygon",
+}
+
+
+def __getattr__(name: str):
+    module = _LAZY.get(name)
+    if module is None:
+        raise AttributeError(f"module 'nspmr' has no attribute {name!r}")
+    value = getattr(importlib.import_module(module), name)
+    globals()[name] = value
+    return value
+
+
+def __dir__() -> list[str]:
+    return sorted(set(globals()) | set(_LAZY))
+
 
 __all__ = [
     "__version__", "load_scenario", "simulate", "default_max_steps", "Scenario", "ScenarioError",

@@ -9,7 +9,6 @@ from __future__ import annotations
 import sys
 from typing import Sequence
 
-from nspmr.cli.commands import COMMANDS
 from nspmr.cli.parser import UsageError, build_parser
 from nspmr.core.errors import ScenarioError
 
@@ -21,6 +20,9 @@ def main(argv: Sequence[str] | None = None) -> int:
         if args.command is None:
             parser.print_help()
             return 2
+        # the commands (and what they import) load only once the arguments parse
+        from nspmr.cli.commands import COMMANDS
+
         return COMMANDS[args.command](args)
     except (UsageError, ScenarioError) as e:
         print(f"error: {e}", file=sys.stderr)

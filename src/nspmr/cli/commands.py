@@ -9,11 +9,13 @@ import os
 import sys
 
 from nspmr._version import __version__
-from nspmr.api import simulate
 from nspmr.cli.parser import UsageError, _load, _option, _positive_float
 from nspmr.planners import PLANNERS
-from nspmr.scenarios.spec import Scenario
-from nspmr.sim.result import Result
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    from nspmr.scenarios.spec import Scenario
+    from nspmr.sim.result import Result
 
 
 def _planner_names(text: str) -> list[str]:
@@ -72,6 +74,8 @@ def _animate(args, scen: Scenario, results: list[Result]) -> None:
 def _simulate(scen: Scenario, planner: str, args, inline: dict | None = None) -> Result:
     """One run; ``inline`` holds the options of a ``NAME:KEY=VALUE`` spec, which
     win over the ``--option`` ones."""
+    from nspmr.api import simulate
+
     known = _planner_options(planner)
     for key, _ in args.option:
         if key not in known:

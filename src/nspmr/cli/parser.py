@@ -6,9 +6,12 @@ import argparse
 import math
 
 from nspmr._version import __version__
-from nspmr.api import load_scenario
-from nspmr.planners import PLANNERS
-from nspmr.scenarios.spec import Scenario
+from typing import TYPE_CHECKING
+
+from nspmr.planners import PLANNERS   # names only: a planner's module loads on first use
+
+if TYPE_CHECKING:
+    from nspmr.scenarios.spec import Scenario
 
 
 class UsageError(Exception):
@@ -94,6 +97,8 @@ def _add_scenario_args(p: argparse.ArgumentParser) -> None:
 
 
 def _load(args) -> Scenario:
+    from nspmr.api import load_scenario
+
     return load_scenario(args.scenario, start=args.start, goal=args.goal, scen=args.scen,
                          row=args.row, resolution=args.resolution)
 

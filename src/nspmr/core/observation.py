@@ -12,8 +12,10 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
-import numpy as np
+if TYPE_CHECKING:   # numpy loads with the first ring, not with the command line
+    import numpy as np
 
 Point = tuple[float, float]
 
@@ -37,6 +39,8 @@ class SensorConfig:
             raise ValueError(f"sensor range must be a positive finite number, got {self.range!r}")
 
     def angles(self) -> np.ndarray:
+        import numpy as np
+
         return np.arange(self.rays) * (2.0 * math.pi / self.rays)
 
     def to_dict(self) -> dict:
@@ -76,6 +80,8 @@ class Observation:
 
     def hit_points(self) -> np.ndarray:
         """The (K, 2) obstacle points the rays report (readings below max_range)."""
+        import numpy as np
+
         hit = self.ranges < self.max_range
         r = self.ranges[hit]
         a = self.angles[hit]

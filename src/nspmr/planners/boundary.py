@@ -95,6 +95,81 @@ def goal_step(obs: Observation, step: float, standoff: float,
     else:
         length = min(step, free - standoff)
     if d > standoff + step:
+        # the bumper, as one compiled loop over the ring (see goal_step_reference)
+        cosa, sina = ring_trig(obs.angles)
+        refused, length = ring_kernels().bumper(obs.ranges, cosa, sina, float(obs.max_range), ux, uy,
+                                         float(standoff), float(inner), float(length))
+        if refused:
+            return None                                # would pass too near a point
+    if length < (0.25 * step if min_progress is None else min_progress):
+        return None
+    if length >= d:
+        return (gx, gy)
+    return (x + length * ux, y + length * uy)
+
+
+def free_travel(obs: Observation, standoff: float, inner: float, near: float) -> float:
+    """How far motion to goal can go from here by this scan: F, read for a robot with a standoff.
+
+    This is the bumper of :func:`~nspmr.planners.boundary.goal_step` applied
+    to the whole goal ray instead of one step: the goal ray's reading less
+    ``standoff`` (the whole distance to the goal when the ray sees it), cut
+    where a point seen beside the ray comes within ``standoff`` of it (plus,
+    at the end points of each seen surface, half the gap between neighbouring
+    rays at that range, which a corner between two rays can stand out by),
+    and 0 when a point already within the standoff lies ahead within
+    ``inner`` of the ray.  Points that motion to goal ignores (within
+    ``near`` of the goal, where only the goal ray counts) are ignored here too.
+    """
+    d = obs.goal_distance
+    if d == 0.0:
+        return 0.0
+    if obs.goal_range > d + 1e-9:
+        length = d                                     # the goal ray sees the goal
+    else:
+        length = obs.goal_range - standoff             # an obstacle, or the range, on the ray
+    hit = obs.ranges < obs.max_range
+    if hit.any() and d > near:
+        ux = (obs.goal[0] - obs.position[0]) / d
+        uy = (obs.goal[1] - obs.position[1]) / d
+        # one compiled loop over the ring (see free_travel_reference)
+        cosa, sina = ring_trig(obs.angles)
+        length = ring_kernels().free_travel(obs.ranges, cosa, sina, float(obs.max_range), ux, uy,
+                                     float(d), float(standoff), float(inner), float(near),
+                                     float(length))
+        if length == -1.0:
+            return 0.0
+    return max(0.0, length)
+
+
+def goal_step_reference(obs: Observation, step: float, standoff: float,
+                        inner: float | None = None,
+                        min_progress: float | None = None) -> Point | None:
+    """:func:`goal_step` in numpy: the readable statement of the compiled bumper.
+
+    The step is at most ``step`` long and lands exactly on the goal when it is
+    nearer.  A virtual bumper keeps the robot clear of the obstacle points the
+    scan sees: a point that the straight path would pass within ``inner``
+    (default: the standoff) stops the robot where it would come within
+    ``standoff`` of it, or at once if it is nearer than that already; a point
+    the path passes farther than ``inner`` away does not stop it.  The step is refused
+    (None: this is a hit point) when it would gain less than ``min_progress``
+    (default: a quarter of a step).  Within ``standoff + step`` of the goal only the goal ray counts, so
+    that a goal near a wall can still be reached.
+    """
+    d = obs.goal_distance
+    if d == 0.0:
+        return None
+    inner = standoff if inner is None else inner
+    x, y = obs.position
+    gx, gy = obs.goal
+    ux, uy = (gx - x) / d, (gy - y) / d
+    free = obs.goal_range if obs.goal_range < obs.max_range else math.inf
+    if free > d + 1e-9:
+        length = min(step, d)
+    else:
+        length = min(step, free - standoff)
+    if d > standoff + step:
         hit = obs.ranges < obs.max_range
         if hit.any():
             r = obs.ranges[hit]
@@ -116,8 +191,8 @@ def goal_step(obs: Observation, step: float, standoff: float,
     return (x + length * ux, y + length * uy)
 
 
-def free_travel(obs: Observation, standoff: float, inner: float, near: float) -> float:
-    """How far motion to goal can go from here by this scan: F, read for a robot with a standoff.
+def free_travel_reference(obs: Observation, standoff: float, inner: float, near: float) -> float:
+    """:func:`free_travel` in numpy: the readable statement of the compiled loop.
 
     This is the bumper of :func:`~nspmr.planners.boundary.goal_step` applied
     to the whole goal ray instead of one step: the goal ray's reading less
@@ -163,6 +238,63 @@ def free_travel(obs: Observation, standoff: float, inner: float, near: float) ->
             if enter.size:
                 length = min(length, float(enter.min()))
     return max(0.0, length)
+
+
+def clearances(obs: Observation, standoff: float, pitch: float) -> np.ndarray:
+    """Distance from each of the 8 lattice neighbours at ``pitch`` to the surface the scan sees.
+
+    The surface is the polyline through consecutive ray hits (joined where
+    they lie within ``standoff`` of each other), plus every hit as a point.
+    The readable statement of what :meth:`BoundaryFollower._clearances`
+    computes in one compiled loop (``tests/test_ring_kernels.py`` checks that
+    the two agree bit for bit).
+    """
+    hit = obs.ranges < obs.max_range
+    if not hit.any():
+        return np.full(8, np.inf)
+    c, s = np.cos(obs.angles), np.sin(obs.angles)
+    px, py = obs.ranges * c, obs.ranges * s
+    qx, qy = np.roll(px, -1), np.roll(py, -1)
+    joined = hit & np.roll(hit, -1) & (np.hypot(qx - px, qy - py) <= standoff)
+    # segments: joined pairs, plus every hit as a degenerate segment
+    ax = np.concatenate([px[joined], px[hit]])
+    ay = np.concatenate([py[joined], py[hit]])
+    bx = np.concatenate([qx[joined], px[hit]])
+    by = np.concatenate([qy[joined], py[hit]])
+    nx = (_NX * pitch)[:, None]
+    ny = (_NY * pitch)[:, None]
+    ex, ey = bx - ax, by - ay
+    ee = ex * ex + ey * ey
+    t = np.where(ee > 0, ((nx - ax) * ex + (ny - ay) * ey) / np.where(ee > 0, ee, 1.0), 0.0)
+    t = np.clip(t, 0.0, 1.0)
+    dx, dy = nx - (ax + t * ex), ny - (ay + t * ey)
+    return np.sqrt((dx * dx + dy * dy).min(axis=1))
+
+
+_RING = None
+_TRIG: dict[int, tuple[np.ndarray, np.ndarray, np.ndarray]] = {}
+
+
+def ring_kernels():
+    """The compiled ring loops (:mod:`._ring`), imported on first use: numba is a slow import."""
+    global _RING
+    if _RING is None:
+        from . import _ring as ring
+        _RING = ring
+    return _RING
+
+
+def ring_trig(angles: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """numpy's cos and sin of a ring's angles, computed once per (read-only) ring array."""
+    if angles.flags.writeable:
+        return np.cos(angles), np.sin(angles)
+    got = _TRIG.get(id(angles))
+    if got is None or got[0] is not angles:
+        if len(_TRIG) > 64:
+            _TRIG.clear()
+        got = (angles, np.cos(angles), np.sin(angles))
+        _TRIG[id(angles)] = got
+    return got[1], got[2]
 
 
 def dense_ring(reach: float, standoff: float) -> int:
@@ -251,45 +383,35 @@ class BoundaryFollower:
 
         The surface is the polyline through consecutive ray hits (joined only
         where they lie close together), which is exact on straight walls.
+        This is :func:`clearances` compiled as one loop over the ring.
         """
-        hit = obs.ranges < obs.max_range
-        if not hit.any():
-            return np.full(8, np.inf)
-        c, s = np.cos(obs.angles), np.sin(obs.angles)
-        px, py = obs.ranges * c, obs.ranges * s
-        qx, qy = np.roll(px, -1), np.roll(py, -1)
-        joined = hit & np.roll(hit, -1) & (np.hypot(qx - px, qy - py) <= self.standoff)
-        # segments: joined pairs, plus every hit as a degenerate segment
-        ax = np.concatenate([px[joined], px[hit]])
-        ay = np.concatenate([py[joined], py[hit]])
-        bx = np.concatenate([qx[joined], px[hit]])
-        by = np.concatenate([qy[joined], py[hit]])
-        nx = (_NX * self.pitch)[:, None]
-        ny = (_NY * self.pitch)[:, None]
-        ex, ey = bx - ax, by - ay
-        ee = ex * ex + ey * ey
-        t = np.where(ee > 0, ((nx - ax) * ex + (ny - ay) * ey) / np.where(ee > 0, ee, 1.0), 0.0)
-        t = np.clip(t, 0.0, 1.0)
-        dx, dy = nx - (ax + t * ex), ny - (ay + t * ey)
-        return np.sqrt((dx * dx + dy * dy).min(axis=1))
+        cosa, sina = ring_trig(obs.angles)
+        out = np.empty(8)
+        ring_kernels().clearances(obs.ranges, cosa, sina, float(obs.max_range), float(self.standoff),
+                           float(self.pitch), out)
+        return out
 
     def _free(self, obs: Observation) -> list[bool]:
         """Whether each neighbour is free; a point's verdict, once given, is kept."""
+        i, j = self.node
+        known = self.known
+        rays = obs.ranges[::self._every].tolist()     # the 8 lattice rays
+        lens = self._len
         out = []
         clear = None
         for k in range(8):
-            n = (self.node[0] + DI[k], self.node[1] + DJ[k])
-            verdict = self.known.get(n)
+            n = (i + DI[k], j + DJ[k])
+            verdict = known.get(n)
             if verdict is None:
                 if clear is None:
-                    clear = self._clearances(obs)
+                    clear = self._clearances(obs).tolist()
                 # a point at the threshold to within rounding is free, so that a row
                 # of points exactly s clear does not zigzag on the last bit
-                verdict = bool(clear[k] >= self._threshold - 1e-9)
-                self.known[n] = verdict
+                verdict = clear[k] >= self._threshold - 1e-9
+                known[n] = verdict
             # the ray itself must read free as well (it always does when the point is
             # s clear, since a diagonal move is shorter than s)
-            out.append(verdict and float(obs.ranges[k * self._every]) > self._len[k] + 1e-9)
+            out.append(verdict and rays[k] > lens[k] + 1e-9)
         return out
 
     def propose(self, obs: Observation) -> Point | None:

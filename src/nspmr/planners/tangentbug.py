@@ -138,7 +138,8 @@ import numpy as np
 
 from nspmr.core.observation import Observation, Point, SensorConfig
 from .base import Action
-from .boundary import BoundaryFollower, BoundaryFollowingPlanner, distance, free_clearance
+from .boundary import (BoundaryFollower, BoundaryFollowingPlanner, distance, free_clearance,
+                       ring_kernels, ring_trig)
 
 _BIG = 1.0e6   # an aim point this far along a ray stands for "along this ray, no end"
 _TWO_PI = 2.0 * math.pi
@@ -169,11 +170,31 @@ def hit_offsets(obs: Observation) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Which rays hit, and their hit points relative to the robot."""
     r = obs.ranges
     hit = r < obs.max_range
-    return hit, r * np.cos(obs.angles), r * np.sin(obs.angles)
+    cosa, sina = ring_trig(obs.angles)                # numpy's cos and sin, once per ring
+    return hit, r * cosa, r * sina
 
 
 def range_breaks(obs: Observation, gap: float, tolerance: float) -> np.ndarray:
     """breaks[i]: rays i and i+1 (cyclically) lie in different intervals of continuity.
+
+    They do when exactly one of them hits, or when both hit, their hit points
+    are more than ``gap`` apart, and the farther ray passes beyond the
+    straight continuation of the nearer point's surface (the line through the
+    nearer hit and its other neighbour), by more than ``tolerance``.  A
+    farther hit at or before that continuation is the same surface seen at a
+    grazing angle, or a concave corner of it.
+    """
+    cosa, sina = ring_trig(obs.angles)
+    out = np.empty(len(obs.ranges), dtype=bool)
+    ring_kernels().range_breaks(obs.ranges, cosa, sina, float(obs.max_range), float(gap),
+                                float(tolerance), out)
+    return out
+
+
+def range_breaks_reference(obs: Observation, gap: float, tolerance: float) -> np.ndarray:
+    """:func:`range_breaks` in numpy, the readable statement of its compiled loop.
+
+    breaks[i]: rays i and i+1 (cyclically) lie in different intervals of continuity.
 
     They do when exactly one of them hits, or when both hit, their hit points
     are more than ``gap`` apart, and the farther ray passes beyond the
@@ -252,6 +273,34 @@ def free_lengths(obs: Observation, angles: np.ndarray, base: np.ndarray,
                  standoff: float, inner: float, ignore_within: float = 0.0,
                  widen: float = 0.0) -> np.ndarray:
     """How far the robot may travel along each direction: the bumper of ``goal_step``.
+
+    ``base`` is the most the direction's own ray allows.  A point the straight
+    path would pass within ``inner`` of stops the travel where it would come
+    within ``standoff`` of the point, or at once (length 0) if it is nearer
+    than that already; points the path passes farther away do not stop it.
+    This is the rule of :func:`nspmr.planners.boundary.goal_step`, for many
+    directions and no step limit (``tests/test_tangentbug.py`` checks that
+    the two agree).  Points nearer the robot than ``ignore_within`` are
+    ignored.  ``widen`` > 0 adds ``widen`` times its range to both distances
+    for each point: between two rays of spacing ``widen`` an unseen corner
+    may stick out that much.
+    """
+    angles = np.asarray(angles, dtype=float)
+    base = np.asarray(base, dtype=float)
+    cosa, sina = ring_trig(obs.angles)
+    out = np.empty(len(base))
+    ring_kernels().free_lengths(obs.ranges, cosa, sina, float(obs.max_range), np.cos(angles),
+                                np.sin(angles), base, float(standoff), float(inner),
+                                float(ignore_within), float(widen), out)
+    return out
+
+
+def free_lengths_reference(obs: Observation, angles: np.ndarray, base: np.ndarray,
+                 standoff: float, inner: float, ignore_within: float = 0.0,
+                 widen: float = 0.0) -> np.ndarray:
+    """:func:`free_lengths` in numpy, the readable statement of its compiled loop.
+
+    How far the robot may travel along each direction: the bumper of ``goal_step``.
 
     ``base`` is the most the direction's own ray allows.  A point the straight
     path would pass within ``inner`` of stops the travel where it would come
@@ -665,6 +714,45 @@ class TangentBug(BoundaryFollowingPlanner):
         see nothing).
         """
         n = len(obs.ranges)
+        d = obs.goal_distance
+        big_r = obs.max_range
+        dist, zx, zy, front = self.reach(obs, limit)
+        labels = continuity_labels(obs, range_breaks(obs, self.gap, self.line_tolerance))
+        nearest = int(np.argmin(obs.ranges))
+        if followed_ray is not None and obs.ranges[followed_ray] < big_r:
+            nearest = followed_ray
+        followed = np.zeros(n + 1, dtype=bool)
+        if labels[nearest] >= 0:
+            followed[:n] = labels == labels[nearest]
+            ring = int(round(obs.goal_bearing / (_TWO_PI / n))) % n
+            followed[n] = followed[ring] and obs.goal_range < min(big_r, d)
+        return dist, zx, zy, followed, front
+
+    def reach(self, obs: Observation, limit: float
+              ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """The distances and points of :meth:`free_disk` (not ``followed``), compiled.
+
+        One loop over the ring and the goal ray (:func:`nspmr.planners._ring.free_disk`);
+        :meth:`reach_reference` is the same in numpy.
+        """
+        x, y = obs.position
+        tx, ty = self.goal[0] - x, self.goal[1] - y
+        cosa, sina = ring_trig(obs.angles)
+        gb = np.array([obs.goal_bearing])
+        m = len(obs.ranges) + 1
+        dist, zx, zy, front = np.empty(m), np.empty(m), np.empty(m), np.empty(m)
+        ring_kernels().free_disk(obs.ranges, cosa, sina, float(obs.max_range),
+                                 float(obs.goal_range), float(obs.goal_distance), float(x),
+                                 float(y), float(tx), float(ty), float(np.cos(gb)[0]),
+                                 float(np.sin(gb)[0]), float(self.standoff),
+                                 float(free_clearance(self.standoff, self.pitch)), float(limit),
+                                 dist, zx, zy, front)
+        return dist, zx, zy, front
+
+    def reach_reference(self, obs: Observation, limit: float
+                        ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """:meth:`reach` in numpy: the readable statement of its compiled loop."""
+        n = len(obs.ranges)
         x, y = obs.position
         tx, ty = self.goal[0] - x, self.goal[1] - y
         d = obs.goal_distance
@@ -676,7 +764,9 @@ class TangentBug(BoundaryFollowingPlanner):
         if obs.goal_range > d + 1e-9:
             base[n] = d                                      # T is visible
         base = np.maximum(base, 0.0)
-        ux, uy = np.cos(angles), np.sin(angles)
+        cosa, sina = ring_trig(obs.angles)
+        gb = np.array([obs.goal_bearing])
+        ux, uy = np.append(cosa, np.cos(gb)), np.append(sina, np.sin(gb))
         proj = tx * ux + ty * uy
         t = np.clip(proj, 0.0, base)
         bound = np.hypot(tx - t * ux, ty - t * uy)           # with the unbumpered length
@@ -687,25 +777,16 @@ class TangentBug(BoundaryFollowingPlanner):
         if need.any():
             # widened by the ray spacing, so that a corner missed between two
             # rays does not stop the leave on its ray
-            length = free_lengths(obs, angles[need], base[need], s,
+            length = free_lengths_reference(obs, angles[need], base[need], s,
                                   free_clearance(s, self.pitch), widen=_TWO_PI / n)
             t = np.clip(proj[need], 0.0, length)
             dist[need] = np.hypot(tx - t * ux[need], ty - t * uy[need])
             zx[need] = x + t * ux[need]
             zy[need] = y + t * uy[need]
-        labels = continuity_labels(obs, range_breaks(obs, self.gap, self.line_tolerance))
-        nearest = int(np.argmin(obs.ranges))
-        if followed_ray is not None and obs.ranges[followed_ray] < big_r:
-            nearest = followed_ray
-        followed = np.zeros(n + 1, dtype=bool)
-        if labels[nearest] >= 0:
-            followed[:n] = labels == labels[nearest]
-            ring = int(round(obs.goal_bearing / (_TWO_PI / n))) % n
-            followed[n] = followed[ring] and obs.goal_range < min(big_r, d)
         seen = reading < big_r
         ahead = np.maximum(reading - s, 0.0)
         front = np.where(seen, np.hypot(tx - ahead * ux, ty - ahead * uy), np.inf)
-        return dist, zx, zy, followed, front
+        return dist, zx, zy, front
 
     def _leave_test(self, obs: Observation) -> bool:
         """Step 3: leave when d_reach < d_followed; True if the robot leaves now."""

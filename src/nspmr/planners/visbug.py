@@ -101,7 +101,7 @@ import numpy as np
 from nspmr.core.observation import Observation, Point, SensorConfig
 from .base import Action
 from .boundary import (DI, DJ, BoundaryFollower, dense_ring, distance, free_clearance,
-                       free_travel, segment_intersection)
+                       free_travel, ring_kernels, segment_intersection)
 from .bug2 import Bug2
 
 FREE, BLOCKED, UNKNOWN = 1, 0, -1
@@ -186,11 +186,11 @@ class _View:
         # only segments within reach of the points' bounding circle can matter
         cx, cy = float(x.mean()), float(y.mean())
         spread = float(np.hypot(x - cx, y - cy).max())
-        near = _point_segment_distances(np.array([cx]), np.array([cy]), ax, ay, bx, by)[0] \
-            < spread + reach
-        if not near.any():
-            return np.full(len(x), np.inf)
-        return _point_segment_distances(x, y, ax[near], ay[near], bx[near], by[near]).min(1)
+        # the distances below, in one compiled loop (the same arithmetic as
+        # _point_segment_distances(x, y, ...)[:, near].min(1), near as in that call)
+        out = np.empty(len(x))
+        ring_kernels().nearest(x, y, ax, ay, bx, by, cx, cy, spread + reach, out)
+        return out
 
     def segment_clearance(self, x: float, y: float, ux: float, uy: float,
                           length: float) -> float:

@@ -50,7 +50,18 @@ class Run:
 
 
 def run(setup: Run, planner: Planner) -> Result:
-    """Simulate ``planner`` in ``setup`` until it reaches the goal or stops."""
+    """Simulate ``planner`` in ``setup`` until it reaches the goal or stops.
+
+    NSPMR in its default configuration on a static world without noise runs in
+    the compiled twin of this loop (:mod:`nspmr.sim.compiled`), with the same
+    result; ``NSPMR_REFERENCE=1`` in the environment runs it here instead.
+    """
+    if type(planner).__name__ == "NSPMR":
+        from nspmr.sim import compiled
+        if compiled.applies(setup, planner):
+            tol = setup.goal_tolerance
+            return compiled.run_nspmr(setup, planner,
+                                      DEFAULT_GOAL_TOLERANCE if tol is None else tol)
     sensor_cfg = planner.sensor()
     sensor = RangeSensor(sensor_cfg)
     world = setup.world

@@ -4,9 +4,21 @@ A world answers two queries, the distance along a ray and whether a move
 collides (:class:`~nspmr.world.polygon.World`), at a cost that does not grow
 with the obstacle count.  Backends: polygons (:mod:`.polygon`), occupancy
 grids (:mod:`.grid`), moving obstacles (:mod:`.dynamic`); map loaders in
-:mod:`.maps`; the compiled ray walks in ``_kernels`` and ``_grid_kernels``.
+:mod:`.maps`; the compiled ray walks in ``_kernels`` and ``_grid_kernels``, compiled
+(or loaded from numba's on-disk cache) the first time a world is built.
 """
 
-from nspmr.world.polygon import EdgeGrid, PolygonWorld, World, polygon_edges
+import importlib
+
+_LAZY = {"EdgeGrid": "polygon", "PolygonWorld": "polygon", "World": "polygon",
+         "polygon_edges": "polygon"}
+
+
+def __getattr__(name: str):
+    # PEP 562: the world's modules load on first use, so that importing a
+    # subpackage above this one does not pull in numpy or the compiled kernels
+    if name in _LAZY:
+        return getattr(importlib.import_module(f"{__name__}.{_LAZY[name]}"), name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 __all__ = ["EdgeGrid", "PolygonWorld", "World", "polygon_edges"]

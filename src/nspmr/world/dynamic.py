@@ -28,9 +28,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from nspmr.world import _kernels
 from nspmr.core.observation import Point
-from nspmr.world.polygon import World, polygon_edges
+from nspmr.world.polygon import World, _load_kernels, polygon_edges
 
 
 @dataclass(frozen=True)
@@ -110,7 +109,7 @@ class DynamicWorld:
         self.resolution = resolution
         # one edge list per mover, translated at query time
         self._edges = [np.ascontiguousarray(polygon_edges([m.polygon])) for m in self.movers]
-        _kernels.warm_up()
+        _load_kernels()
 
     def _edges_at(self, t: float) -> np.ndarray:
         parts = []
@@ -125,7 +124,7 @@ class DynamicWorld:
         if self.movers:
             e = self._edges_at(t)
             moving = np.empty(len(dx))
-            _kernels.brute_cast(float(origin[0]), float(origin[1]), dx, dy, float(max_range),
+            _load_kernels().brute_cast(float(origin[0]), float(origin[1]), dx, dy, float(max_range),
                                 e, moving)
             r = np.minimum(r, moving)
         return r
@@ -149,7 +148,7 @@ class DynamicWorld:
                 # the robot's path relative to the obstacle frozen at t = 0
                 ra = (pa[0] - oa[0], pa[1] - oa[1])
                 rb = (pb[0] - ob[0], pb[1] - ob[1])
-                if _kernels.brute_segment_hits(ra[0], ra[1], rb[0], rb[1], e) \
+                if _load_kernels().brute_segment_hits(ra[0], ra[1], rb[0], rb[1], e) \
                         or _inside(m.polygon, ra):
                     return i, ta
         return None

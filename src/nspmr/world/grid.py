@@ -17,9 +17,20 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from nspmr.world import _grid_kernels as gk
-
 Point = tuple[float, float]
+
+_gk = None   # nspmr.world._grid_kernels, loaded with the first world (numba is a slow import)
+
+
+def _load_kernels():
+    """The compiled grid kernels, imported (and loaded from numba's cache) on first use."""
+    global _gk
+    if _gk is None:
+        # no warm-up: each kernel loads from numba's on-disk cache at its first call, so a
+        # run that never calls it (the compiled NSPMR loop has its own copy) never pays
+        from nspmr.world import _grid_kernels
+        _gk = _grid_kernels
+    return _gk
 
 
 @dataclass(frozen=True, eq=False)
@@ -55,7 +66,7 @@ class GridMap:
         x = (p[0] - self.origin[0]) / self.resolution
         y = (p[1] - self.origin[1]) / self.resolution
         occ = np.ascontiguousarray(self.blocked, dtype=np.bool_)
-        return not gk._point_touches(occ, x, y, occ.shape[1], occ.shape[0])
+        return not _load_kernels()._point_touches(occ, x, y, occ.shape[1], occ.shape[0])
 
 
 class GridWorld:
@@ -68,18 +79,22 @@ class GridWorld:
         self.res = float(grid.resolution)
         self.x0, self.y0 = float(grid.origin[0]), float(grid.origin[1])
         self.bounds = grid.bounds()
-        gk.warm_up()
+        _load_kernels()
+
+    def __setstate__(self, state: dict) -> None:   # unpickled in another process
+        self.__dict__.update(state)
+        _load_kernels()
 
     def ray_distances(self, origin: Point, dx: np.ndarray, dy: np.ndarray,
                       max_range: float, t: float = 0.0) -> np.ndarray:
         out = np.empty(len(dx))
-        gk.grid_cast_rays((origin[0] - self.x0) / self.res, (origin[1] - self.y0) / self.res,
+        _gk.grid_cast_rays((origin[0] - self.x0) / self.res, (origin[1] - self.y0) / self.res,
                           dx, dy, max_range / self.res, self.occ, self.nx, self.ny, out)
         out *= self.res
         return out
 
     def collides(self, a: Point, b: Point, t: float = 0.0, t_end: float | None = None) -> bool:
         r = self.res
-        return bool(gk.grid_segment_hits((a[0] - self.x0) / r, (a[1] - self.y0) / r,
+        return bool(_gk.grid_segment_hits((a[0] - self.x0) / r, (a[1] - self.y0) / r,
                                          (b[0] - self.x0) / r, (b[1] - self.y0) / r,
                                          self.occ, self.nx, self.ny))

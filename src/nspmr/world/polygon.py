@@ -28,9 +28,22 @@ from typing import Protocol, Sequence
 
 import numpy as np
 
-from nspmr.world import _kernels
-
 Point = tuple[float, float]
+
+_k = None   # nspmr.world._kernels, loaded with the first world (numba is a slow import)
+
+
+def _load_kernels():
+    """The compiled kernels, imported (and loaded from numba's cache) on first use."""
+    global _k
+    if _k is None:
+        # no warm-up: each kernel loads from numba's on-disk cache at its first call, so a
+        # run that never calls it (the compiled NSPMR loop has its own copy) never pays
+        from nspmr.world import _kernels
+        _k = _kernels
+    return _k
+
+
 Polygon = Sequence[Point]
 Bounds = tuple[Point, Point]
 
@@ -164,19 +177,23 @@ class PolygonWorld:
         self.obstacles = [tuple((float(x), float(y)) for x, y in poly) for poly in obstacles]
         self.bounds = bounds
         self.grid = EdgeGrid(polygon_edges(self.obstacles, bounds), cell_size)
-        _kernels.warm_up()
+        _load_kernels()
+
+    def __setstate__(self, state: dict) -> None:   # unpickled in another process
+        self.__dict__.update(state)
+        _load_kernels()
 
     def ray_distances(self, origin: Point, dx: np.ndarray, dy: np.ndarray,
                       max_range: float, t: float = 0.0) -> np.ndarray:
         g = self.grid
         out = np.empty(len(dx))
-        _kernels.cast_rays(float(origin[0]), float(origin[1]), dx, dy, float(max_range),
+        _k.cast_rays(float(origin[0]), float(origin[1]), dx, dy, float(max_range),
                            g.ex1, g.ey1, g.ex2, g.ey2, g.cell_start, g.cell_items,
                            g.x0, g.y0, g.h, g.nx, g.ny, g.mark, out)
         return out
 
     def collides(self, a: Point, b: Point, t: float = 0.0, t_end: float | None = None) -> bool:
         g = self.grid
-        return bool(_kernels.segment_hits(float(a[0]), float(a[1]), float(b[0]), float(b[1]),
+        return bool(_k.segment_hits(float(a[0]), float(a[1]), float(b[0]), float(b[1]),
                                           g.ex1, g.ey1, g.ex2, g.ey2, g.cell_start,
                                           g.cell_items, g.x0, g.y0, g.h, g.nx, g.ny, g.mark))
