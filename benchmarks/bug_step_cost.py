@@ -115,7 +115,8 @@ def main() -> None:
                        for a, b in zip(v["runs"], o["runs"]))
             diff = [a[0] for a, b in zip(v["runs"], o["runs"])
                     if not (a[:3] == b[:3] and abs(a[3] - b[3]) <= 1e-9)]
-            line += f" {ous:>12.1f} {ous / us:>6.2f}x  {'yes' if same else 'NO: ' + ', '.join(diff)}"
+            verdict = "yes" if same else "NO: " + ", ".join(diff)
+            line += f" {ous:>12.1f} {ous / us:>6.2f}x  {verdict}"
         print(line, flush=True)
 
 

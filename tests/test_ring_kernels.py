@@ -170,3 +170,16 @@ def test_tangentbug_reach_matches_the_numpy_form(n, max_range, seed, limit):
     p.reset(obs.position, obs.goal)
     for got, want in zip(p.reach(obs, limit), p.reach_reference(obs, limit)):
         assert np.array_equal(got, want)
+
+
+@settings(max_examples=200, deadline=None)
+@given(rings, st.floats(0.3, 3.0), st.floats(0.05, 0.6), st.integers(0, 2**32 - 1),
+       st.integers(1, 64))
+def test_visbug_verdicts_match_the_numpy_form(n, max_range, standoff, seed, k):
+    from nspmr.planners.visbug import _View
+
+    obs = random_scan(n, max_range, seed)
+    view = _View(obs, standoff, standoff * 0.8)
+    rng = np.random.default_rng(seed + 7)
+    x, y = rng.uniform(-max_range, max_range, k), rng.uniform(-max_range, max_range, k)
+    assert np.array_equal(view.verdicts(x, y), view.verdicts_reference(x, y))

@@ -317,3 +317,30 @@ def nearest(x, y, ax, ay, bx, by, cx, cy, limit, out):
             if d < best:
                 best = d
         out[p] = best
+
+
+@njit(cache=True, error_model="numpy")
+def view_verdicts(x, y, sector, px, py, sx0, sy0, sx1, sy1, ox0, oy0, ox1, oy1, mx, my,
+                  spread, threshold, standoff, out):
+    """VisBug's ``_View.verdicts`` (FREE 1, BLOCKED 0, UNKNOWN -1) for points (x, y).
+
+    ``sector`` is each point's sector of the star polygon (numpy's arctan2);
+    (mx, my) and ``spread`` are the points' centre and radius for the culling
+    of :func:`nearest`.
+    """
+    k = x.shape[0]
+    n = px.shape[0]
+    clear = np.empty(k)
+    opening = np.empty(k)
+    nearest(x, y, sx0, sy0, sx1, sy1, mx, my, spread + threshold, clear)
+    nearest(x, y, ox0, oy0, ox1, oy1, mx, my, spread + standoff, opening)
+    for p in range(k):
+        if clear[p] < threshold:
+            out[p] = 0
+            continue
+        i = sector[p]
+        j = (i + 1) % n
+        ex = px[j] - px[i]
+        ey = py[j] - py[i]
+        inside = ex * (y[p] - py[i]) - ey * (x[p] - px[i]) > 0
+        out[p] = 1 if inside and opening[p] >= standoff else -1

@@ -97,8 +97,9 @@ def goal_step(obs: Observation, step: float, standoff: float,
     if d > standoff + step:
         # the bumper, as one compiled loop over the ring (see goal_step_reference)
         cosa, sina = ring_trig(obs.angles)
-        refused, length = ring_kernels().bumper(obs.ranges, cosa, sina, float(obs.max_range), ux, uy,
-                                         float(standoff), float(inner), float(length))
+        refused, length = ring_kernels().bumper(obs.ranges, cosa, sina, float(obs.max_range),
+                                                ux, uy, float(standoff), float(inner),
+                                                float(length))
         if refused:
             return None                                # would pass too near a point
     if length < (0.25 * step if min_progress is None else min_progress):
@@ -134,9 +135,9 @@ def free_travel(obs: Observation, standoff: float, inner: float, near: float) ->
         uy = (obs.goal[1] - obs.position[1]) / d
         # one compiled loop over the ring (see free_travel_reference)
         cosa, sina = ring_trig(obs.angles)
-        length = ring_kernels().free_travel(obs.ranges, cosa, sina, float(obs.max_range), ux, uy,
-                                     float(d), float(standoff), float(inner), float(near),
-                                     float(length))
+        length = ring_kernels().free_travel(obs.ranges, cosa, sina, float(obs.max_range),
+                                            ux, uy, float(d), float(standoff), float(inner),
+                                            float(near), float(length))
         if length == -1.0:
             return 0.0
     return max(0.0, length)
@@ -387,8 +388,8 @@ class BoundaryFollower:
         """
         cosa, sina = ring_trig(obs.angles)
         out = np.empty(8)
-        ring_kernels().clearances(obs.ranges, cosa, sina, float(obs.max_range), float(self.standoff),
-                           float(self.pitch), out)
+        ring_kernels().clearances(obs.ranges, cosa, sina, float(obs.max_range),
+                                  float(self.standoff), float(self.pitch), out)
         return out
 
     def _free(self, obs: Observation) -> list[bool]:

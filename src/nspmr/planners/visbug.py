@@ -107,6 +107,9 @@ from .bug2 import Bug2
 FREE, BLOCKED, UNKNOWN = 1, 0, -1
 DI_DJ_TO_K = {(DI[k], DJ[k]): k for k in range(8)}     # lattice direction -> its index
 _BLOCK = 8          # the scan's verdicts on lattice points are computed 8 x 8 at a time
+_OFFSETS = [(a, b) for a in range(_BLOCK) for b in range(_BLOCK)]
+_OFF_A = np.array([a for a, _ in _OFFSETS])
+_OFF_B = np.array([b for _, b in _OFFSETS])
 
 
 def _point_segment_distances(px, py, ax, ay, bx, by) -> np.ndarray:
@@ -155,17 +158,40 @@ class _View:
         v = self._cache.get(node)
         if v is None:
             bi, bj = node[0] // _BLOCK * _BLOCK, node[1] // _BLOCK * _BLOCK
-            block = [(bi + a, bj + b) for a in range(_BLOCK) for b in range(_BLOCK)]
-            x = np.array([f.anchor[0] + f.pitch * m[0] for m in block]) - self.cx
-            y = np.array([f.anchor[1] + f.pitch * m[1] for m in block]) - self.cy
+            block = [(bi + a, bj + b) for a, b in _OFFSETS]
+            x = (f.anchor[0] + f.pitch * (bi + _OFF_A)) - self.cx
+            y = (f.anchor[1] + f.pitch * (bj + _OFF_B)) - self.cy
             self._cache.update(zip(block, self.verdicts(x, y).tolist()))
             v = self._cache[node]
         return v
 
     def verdicts(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
-        """FREE, BLOCKED or UNKNOWN for each point (relative to the robot)."""
+        """FREE, BLOCKED or UNKNOWN for each point (relative to the robot).
+
+        Blocked: nearer than the threshold to the seen surface; free: inside
+        the star polygon (on the robot's side of the edge of its sector) and a
+        standoff clear of its open edges; unknown otherwise.  One compiled loop
+        (:func:`nspmr.planners._ring.view_verdicts`); :meth:`verdicts_reference`
+        is the same in numpy.
+        """
+        step = 2.0 * math.pi / self.n
+        sector = np.floor((np.arctan2(y, x) % (2.0 * math.pi)) / step).astype(np.int64) % self.n
+        x = np.ascontiguousarray(x, dtype=float)
+        y = np.ascontiguousarray(y, dtype=float)
+        mx, my = float(x.mean()), float(y.mean())
+        spread = float(np.hypot(x - mx, y - my).max())
+        out = np.empty(len(x), dtype=np.int64)
+        ring_kernels().view_verdicts(x, y, sector, self.px, self.py, self.sx0, self.sy0,
+                                     self.sx1, self.sy1, self.ox0, self.oy0, self.ox1,
+                                     self.oy1, mx, my, spread, float(self.threshold),
+                                     float(self.standoff), out)
+        return out
+
+    def verdicts_reference(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
+        """:meth:`verdicts` in numpy: the readable statement of its compiled loop."""
         out = np.full(len(x), UNKNOWN)
-        clear = self._nearest(x, y, self.sx0, self.sy0, self.sx1, self.sy1, self.threshold)
+        clear = self._nearest_reference(x, y, self.sx0, self.sy0, self.sx1, self.sy1,
+                                        self.threshold)
         blocked = clear < self.threshold
         out[blocked] = BLOCKED
         # inside the star polygon: on the robot's side of the edge of its sector
@@ -174,7 +200,8 @@ class _View:
         j = (i + 1) % self.n
         ex, ey = self.px[j] - self.px[i], self.py[j] - self.py[i]
         inside = ex * (y - self.py[i]) - ey * (x - self.px[i]) > 0
-        opening = self._nearest(x, y, self.ox0, self.oy0, self.ox1, self.oy1, self.standoff)
+        opening = self._nearest_reference(x, y, self.ox0, self.oy0, self.ox1, self.oy1,
+                                          self.standoff)
         out[~blocked & inside & (opening >= self.standoff)] = FREE
         return out
 
@@ -191,6 +218,20 @@ class _View:
         out = np.empty(len(x))
         ring_kernels().nearest(x, y, ax, ay, bx, by, cx, cy, spread + reach, out)
         return out
+
+    @staticmethod
+    def _nearest_reference(x, y, ax, ay, bx, by, reach: float) -> np.ndarray:
+        """:meth:`_nearest` in numpy: the readable statement of its compiled loop."""
+        if ax.size == 0:
+            return np.full(len(x), np.inf)
+        # only segments within reach of the points' bounding circle can matter
+        cx, cy = float(x.mean()), float(y.mean())
+        spread = float(np.hypot(x - cx, y - cy).max())
+        near = _point_segment_distances(np.array([cx]), np.array([cy]), ax, ay, bx, by)[0] \
+            < spread + reach
+        if not near.any():
+            return np.full(len(x), np.inf)
+        return _point_segment_distances(x, y, ax[near], ay[near], bx[near], by[near]).min(1)
 
     def segment_clearance(self, x: float, y: float, ux: float, uy: float,
                           length: float) -> float:

@@ -150,7 +150,33 @@ def _first_hit(ox, oy, dx, dy, tmax, ex1, ey1, ex2, ey2, cell_start, cell_items,
 @njit(cache=True)
 def cast_rays(ox, oy, dxs, dys, tmax, ex1, ey1, ex2, ey2, cell_start, cell_items,
               gx0, gy0, h, nx, ny, mark, out):
-    """Fill ``out[i]`` with the free distance along ray i, capped at tmax."""
+    """Fill ``out[i]`` with the free distance along ray i, capped at tmax.
+
+    When the whole disk the rays can reach lies inside one cell (the common
+    case: cells are about the size of an edge, rays are short), every walk
+    would test that cell's edges and stop, so the rays test them directly:
+    the same edges, the same arithmetic, the same readings, without each
+    ray's clipping and stepping set-up.
+    """
+    n = dxs.shape[0]
+    cx = int(math.floor((ox - gx0) / h))
+    cy = int(math.floor((oy - gy0) / h))
+    if 0 <= cx < nx and 0 <= cy < ny:
+        margin = tmax * (1.0 + 1e-9) + 1e-9 * h
+        x_lo = gx0 + cx * h
+        y_lo = gy0 + cy * h
+        if (ox - x_lo > margin and (x_lo + h) - ox > margin and oy - y_lo > margin
+                and (y_lo + h) - oy > margin):
+            c = cy * nx + cx
+            for i in range(n):
+                best = math.inf
+                for k in range(cell_start[c], cell_start[c + 1]):
+                    e = cell_items[k]
+                    t = _ray_edge(ox, oy, dxs[i], dys[i], ex1[e], ey1[e], ex2[e], ey2[e])
+                    if t < best:
+                        best = t
+                out[i] = min(best, tmax)
+            return
     stamp = mark[-1]
     for i in range(dxs.shape[0]):
         stamp += 1
