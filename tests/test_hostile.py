@@ -168,13 +168,15 @@ def test_the_swept_check_is_bounded_from_the_api():
     t0 = time.perf_counter()
     world.contact((0.0, 0.0), (0.2, 0.0), 0.0, 0.2 / 1e-6)
     assert time.perf_counter() - t0 < 20
+    from nspmr.world.polygon import _load_kernels
+    kernels = _load_kernels()                  # the module the swept check calls into
     calls = []
-    orig = nspmr.world.dynamic._kernels.brute_segment_hits
-    nspmr.world.dynamic._kernels.brute_segment_hits = lambda *a: calls.append(1) or orig(*a)
+    orig = kernels.brute_segment_hits
+    kernels.brute_segment_hits = lambda *a: calls.append(1) or orig(*a)
     try:
         world.contact((0.0, -5.0), (0.2, -5.0), 0.0, 1e5)
     finally:
-        nspmr.world.dynamic._kernels.brute_segment_hits = orig
+        kernels.brute_segment_hits = orig
     assert len(calls) == MAX_SWEPT_TESTS
 
 

@@ -18,6 +18,7 @@ types) < ``world`` < ``planners`` < ``sim`` < ``scenarios`` < ``api`` <
 
 from __future__ import annotations
 
+
 from nspmr import _moved
 from nspmr._version import __version__
 from nspmr.api import default_max_steps, load_scenario, simulate

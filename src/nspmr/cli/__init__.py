@@ -14,7 +14,6 @@ import traceback
 from typing import Sequence
 
 from nspmr._version import __version__
-from nspmr.cli.commands import COMMANDS
 from nspmr.cli.parser import UsageError, build_parser
 from nspmr.core.errors import InputError
 
@@ -32,6 +31,9 @@ def main(argv: Sequence[str] | None = None) -> int:
         if args.command is None:
             parser.print_help()
             return 2
+        # the commands (and what they import) load only once the arguments parse
+        from nspmr.cli.commands import COMMANDS
+
         return COMMANDS[args.command](args)
     except (UsageError, InputError) as e:     # bad input: one line, no traceback
         print(f"error: {e}", file=sys.stderr)

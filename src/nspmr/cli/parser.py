@@ -7,7 +7,6 @@ import math
 import sys
 
 from nspmr._version import __version__
-from nspmr.api import load_scenario
 from nspmr.core.limits import MAX_COORDINATE, MIN_LENGTH
 from nspmr.planners import PLANNERS
 from nspmr.scenarios.spec import Scenario
@@ -147,6 +146,8 @@ def _add_scenario_args(p: argparse.ArgumentParser) -> None:
 
 
 def _load(args) -> Scenario:
+    from nspmr.api import load_scenario
+
     return load_scenario(args.scenario, start=args.start, goal=args.goal, scen=args.scen,
                          row=args.row, resolution=args.resolution)
 

@@ -164,7 +164,19 @@ class _Alarm:
 
 
 def run(setup: Run, planner: Planner) -> Result:
-    """Simulate ``planner`` in ``setup`` until it reaches the goal or stops."""
+    """Simulate ``planner`` in ``setup`` until it reaches the goal or stops.
+
+    NSPMR in its default configuration on a static world without noise runs in
+    the compiled twin of this loop (:mod:`nspmr.sim.compiled`), with the same
+    result; ``NSPMR_REFERENCE=1`` in the environment runs it here instead.
+    A run with a wall-clock ``timeout`` always runs here, where the clock is read.
+    """
+    if type(planner).__name__ == "NSPMR" and setup.timeout is None:
+        from nspmr.sim import compiled
+        if compiled.applies(setup, planner):
+            tol = setup.goal_tolerance
+            return compiled.run_nspmr(setup, planner,
+                                      DEFAULT_GOAL_TOLERANCE if tol is None else tol)
     world = setup.world
     noise = NoiseModel(setup.noise) if setup.noise.active else None
     sensing_noise = noise if setup.noise.sensing else None
