@@ -1,0 +1,98 @@
+"""nspmr-m's flights: Eq. 4 of NSPMR with the goal ray itself as a direction (any angle).
+
+See :mod:`nspmr.planners.nspmr_m` for the design and the measured reason of each decision.
+"""
+
+from __future__ import annotations
+
+import math
+
+from nspmr.core.observation import Observation, Point
+from ..base import Action
+from .memory import SQRT2, ij_of, node_of, octile
+
+
+class Flight:
+    """The flight part of :class:`~nspmr.planners.nspmr_m.NSPMRM` (a mixin: it uses the
+    planner's ``goal_ij``, ``pitch``, ``node``, ``flight``, ``no_flight`` and ``go``)."""
+
+    def flight_step(self, obs: Observation, x: float, y: float) -> tuple | None:
+        """The next leg along the goal ray from lattice position (x, y), or None.
+
+        Eq. 4 with theta_i = theta_d: the goal ray is one of the robot's own
+        rays, so a move along it shorter than its reading is free by
+        construction.  A leg ends where the ray last crosses a lattice row or
+        column within its reading, so that from any stop one short move along
+        a lattice ray of that point brings the robot back onto the lattice.
+        """
+        if obs.goal_range < obs.max_range:
+            return None                                  # not open (Eq. 3): something ahead
+        gi, gj = self.goal_ij
+        dx, dy = gi - x, gj - y
+        dist = math.hypot(dx, dy)
+        ux, uy = dx / dist, dy / dist
+        tmax = obs.goal_range / self.pitch * (1.0 - 1e-6)
+        best = None
+        for on_row, pos, u in ((True, y, uy), (False, x, ux)):
+            if abs(u) < 1e-9:
+                continue
+            m = math.floor(pos + tmax * u) if u > 0 else math.ceil(pos + tmax * u)
+            t = (m - pos) / u
+            if t > 1e-6 and (best is None or t > best[0]):
+                best = (t, on_row, m)
+        if best is None:
+            return None
+        t, on_row, m = best
+        if on_row:
+            return (x + t * ux, float(m)), True, t
+        return (float(m), y + t * uy), False, t
+
+    def start_flight(self, obs: Observation) -> Action | None:
+        """Leave the lattice along the goal ray when that beats the staircase of Eq. 4."""
+        ni, nj = ij_of(self.node)
+        gi, gj = self.goal_ij
+        phi = math.atan2(abs(gj - nj), abs(gi - ni))
+        phi = min(phi, math.pi / 2 - phi)                # angle from the nearest axis
+        phi = min(phi, math.pi / 4 - phi) if phi > math.pi / 8 else phi
+        excess = math.cos(phi) + (SQRT2 - 1.0) * math.sin(phi) - 1.0   # octile / Euclid - 1
+        if abs(phi) < 1e-12 or excess < 0.01:
+            return None                                  # the lattice is as short here
+        leg = self.flight_step(obs, ni, nj)
+        if leg is None or leg[2] < 1.0:
+            return None
+        self.no_flight.add(self.node)                     # one flight per lattice point
+        self.flight = (self.node, leg[0], leg[1])
+        self.node = None
+        self.counts["flight_legs"] += 1
+        return Action.move_to(self.lattice_point(*leg[0]))
+
+    def continue_flight(self, obs: Observation) -> Action:
+        """At a flight stop: fly on while the goal ray is open, else back onto the lattice."""
+        origin, (x, y), on_row = self.flight
+        if self.flights:
+            leg = self.flight_step(obs, x, y)
+            if leg is not None and leg[2] >= 1.0:
+                self.flight = (origin, leg[0], leg[1])
+                self.counts["flight_legs"] += 1
+                return Action.move_to(self.lattice_point(*leg[0]))
+        # back onto the lattice: along the row (E or W) or the column (N or S) of this stop
+        ranges = obs.ranges.tolist()
+        self.flight = None
+        gi, gj = self.goal_ij
+        if on_row:
+            j = round(y)
+            options = [(math.floor(x), j, x - math.floor(x), 4), (math.ceil(x), j,
+                                                                   math.ceil(x) - x, 0)]
+        else:
+            i = round(x)
+            options = [(i, math.floor(y), y - math.floor(y), 6), (i, math.ceil(y),
+                                                                  math.ceil(y) - y, 2)]
+        options.sort(key=lambda o: o[2] + octile(gi - o[0], gj - o[1]))
+        for oi, oj, off, k in options:
+            if off < 1e-9 or ranges[k] > off * self.pitch * (1.0 + 1e-6) + 1e-9:
+                self.counts["rejoins"] += 1
+                return self.go(node_of(oi, oj))
+        return self.go(origin)                            # retrace the flight: free by construction
+
+    def lattice_point(self, x: float, y: float) -> Point:
+        return (self.start[0] + self.pitch * x, self.start[1] + self.pitch * y)

@@ -1,0 +1,198 @@
+"""nspmr-m's memory: the lattice, its integer costs, and what the robot's own rays taught it.
+
+See :mod:`nspmr.planners.nspmr_m` for the design and the measured reason of each decision.
+"""
+
+from __future__ import annotations
+
+import math
+
+from ..nspmr import ANGLES, DI, DJ
+
+SQRT2 = math.sqrt(2.0)
+INF = math.inf
+_TWO_PI = 2.0 * math.pi
+#: lengths of the 8 lattice moves in lattice units (one unit = the pitch delta/2)
+LEN = tuple(SQRT2 if k % 2 else 1.0 for k in range(8))
+# The search counts in exact integers, micro lattice units, so that its keys tie exactly
+# where they should (float round-off in D* Lite's key comparisons loses repairs).
+AXIS, DIAG = 1_000_000, 1_414_214          # DIAG >= sqrt(2) * AXIS: octile stays a norm
+COST = tuple(DIAG if k % 2 else AXIS for k in range(8))
+#: a reading must exceed an edge's far end by this much (lattice units) to call it free
+TOL = 1e-7
+
+# Lattice points are stored as one int: node = i * M + j, with |j| < M / 2.
+M = 1 << 20
+HALF = M // 2
+DN = tuple(DI[k] * M + DJ[k] for k in range(8))
+DIR_OF = {DN[k]: k for k in range(8)}
+
+
+def node_of(i: int, j: int) -> int:
+    return i * M + j
+
+
+def ij_of(n: int) -> tuple[int, int]:
+    i = (n + HALF) // M
+    return i, n - i * M
+
+
+def edge_key(n: int, k: int) -> int:
+    """One int per undirected lattice edge: 4 * (its lower end) + its direction 0..3."""
+    if k < 4:
+        return n * 4 + k
+    return (n + DN[k]) * 4 + (k - 4)
+
+
+def octile_cost(di: int, dj: int) -> int:
+    """The octile distance in the search's integer unit."""
+    di, dj = abs(di), abs(dj)
+    return AXIS * (di + dj) + (DIAG - 2 * AXIS) * min(di, dj)
+
+
+def octile(di: float, dj: float) -> float:
+    di, dj = abs(di), abs(dj)
+    return max(di, dj) + (SQRT2 - 1.0) * min(di, dj)
+
+
+#: OPEN_DIRS[mask]: the directions k whose bit is clear in an 8-bit mask of blocked edges
+OPEN_DIRS = tuple(tuple(k for k in range(8) if not m >> k & 1) for m in range(256))
+
+
+class Memory:
+    """What the robot has learnt from its own readings (the paper's assumption 5, sec. 3.1).
+
+    Every ray is cast from a lattice point along a lattice line, so a reading
+    r along direction k says: the lattice edges of that line wholly closer than
+    r are free, and, when r < max_range, the edge holding the obstacle point at
+    r is blocked.  Both sets only grow.  ``blocked`` holds only what a ray
+    touched: it is a hard fact, and the only thing the unreachable verdict
+    rests on.
+    """
+
+    def __init__(self) -> None:
+        self.free: set[int] = set()          # edge keys some ray swept free
+        self.blocked: set[int] = set()       # edge keys some ray found an obstacle point on
+        self.free_nodes: set[int] = {0}      # lattice points a ray swept or the robot stood on
+        self.suspect: set[int] = set()       # far ends of blocked edges, not known free
+        self.certified: set[int] = set()     # lattice squares (lower-left node) known free
+        self.box = None                      # bounding box of the blocked edges' ends
+
+    def record(self, n: int, ranges: list[float], max_range: float, pitch: float):
+        """Store the 8 readings taken at lattice point n.
+
+        Returns the newly blocked edges and the points whose suspicion changed,
+        as a dict point -> True (now suspect) or False (swept free).
+        """
+        new_edges, hits, swept_all = [], [], [(n,)]
+        free, blocked, free_nodes, suspect = self.free, self.blocked, self.free_nodes, self.suspect
+        free_nodes.add(n)
+        for k in range(8):
+            rk = ranges[k]
+            r = rk / pitch
+            nf = int((r - TOL) / LEN[k])          # edges 0 .. nf-1 end before the reading
+            stride = DN[k] * 4
+            first = edge_key(n, k)
+            if nf > 0:
+                free.update(range(first, first + nf * stride, stride))
+                swept = range(n + DN[k], n + (nf + 1) * DN[k], DN[k])
+                free_nodes.update(swept)
+                swept_all.append(swept)
+            if rk < max_range:                    # an obstacle point: its edge is blocked
+                e = first + nf * stride
+                if e not in blocked:
+                    blocked.add(e)
+                    new_edges.append(e)
+                    self._grow_box(n + nf * DN[k], n + (nf + 1) * DN[k])
+                # the cell it falls in: the lattice point just beyond it on the ray, unless
+                # a diagonal ray meets the obstacle at the crossing of two diagonals, where
+                # any of three points beyond may be the one touched
+                if not (k % 2 and abs(r - (nf + 0.5) * SQRT2) < 1e-6):
+                    hits.append(n + (nf + 1) * DN[k])
+        changes: dict[int, bool] = {}
+        if suspect:                               # swept free: no longer suspect
+            for sw in swept_all:
+                for m in suspect.intersection(sw):
+                    suspect.discard(m)
+                    changes[m] = False
+        for m in hits:
+            if m not in free_nodes and m not in suspect:
+                suspect.add(m)
+                changes[m] = True
+        return new_edges, changes
+
+    def _grow_box(self, a: int, b: int) -> None:
+        (ai, aj), (bi, bj) = ij_of(a), ij_of(b)
+        lo_i, hi_i, lo_j, hi_j = min(ai, bi), max(ai, bi), min(aj, bj), max(aj, bj)
+        if self.box is None:
+            self.box = [lo_i, lo_j, hi_i, hi_j]
+        else:
+            bx = self.box
+            bx[0], bx[1] = min(bx[0], lo_i), min(bx[1], lo_j)
+            bx[2], bx[3] = max(bx[2], hi_i), max(bx[3], hi_j)
+
+    # --- any-angle moves: which squares of the lattice are known to be free -------------
+
+    def _diagonals_free(self, n: int) -> bool:
+        """Both diagonals of the square whose lower-left corner is n were swept free."""
+        return n * 4 + 1 in self.free and (n + M) * 4 + 3 in self.free
+
+    def square_certified(self, i: int, j: int) -> bool:
+        """Whether the lattice square [i, i+1] x [j, j+1] is covered by closed free faces.
+
+        The free ray segments cut the plane into faces.  The square's two
+        diagonals cut it into four triangles; a triangle is a closed face when
+        its side is free too, and it closes with the triangle across its side
+        into a diamond when that square's diagonals are free and no ray has
+        met an obstacle on the side between them.  An obstacle that meets a
+        closed face without touching its free boundary lies wholly inside it,
+        and the largest face here is half a robot length across.
+        """
+        n = i * M + j
+        if n in self.certified:
+            return True
+        free, blocked = self.free, self.blocked
+        if not (n * 4 + 1 in free and (n + M) * 4 + 3 in free):
+            return False                                  # the two diagonals
+        for side, beyond in ((n * 4, n - 1), ((n + 1) * 4, n + 1),          # bottom, top
+                             (n * 4 + 2, n - M), ((n + M) * 4 + 2, n + M)):   # left, right
+            if side in free:
+                continue
+            if side in blocked or not self._diagonals_free(beyond):
+                return False
+        self.certified.add(n)
+        return True
+
+    def segment_certified(self, a: tuple[float, float], b: tuple[float, float],
+                          margin: float) -> bool:
+        """Whether every lattice square within ``margin`` of segment ab is certified.
+
+        a, b and margin are in lattice units.  For each column of squares, the
+        part of the segment that can come within ``margin`` of it, widened by
+        ``margin``, gives the rows to check: a superset of the squares the
+        segment's margin-neighbourhood meets.
+        """
+        x0, y0 = a
+        x1, y1 = b
+        if x0 > x1:
+            x0, y0, x1, y1 = x1, y1, x0, y0
+        e = 1e-9
+        dx = x1 - x0
+        for i in range(math.floor(x0 - margin - e), math.floor(x1 + margin + e) + 1):
+            lo = max(x0, i - margin - e)
+            hi = min(x1, i + 1 + margin + e)
+            if lo > hi:
+                lo = hi = x0 if abs(i - x0) < abs(i - x1) else x1
+            if dx > 0:
+                ya = y0 + (y1 - y0) * (lo - x0) / dx
+                yb = y0 + (y1 - y0) * (hi - x0) / dx
+            else:
+                ya, yb = y0, y1
+            if ya > yb:
+                ya, yb = yb, ya
+            for j in range(math.floor(ya - margin - e), math.floor(yb + margin + e) + 1):
+                if not self.square_certified(i, j):
+                    return False
+        return True
+
+

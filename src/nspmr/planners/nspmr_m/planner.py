@@ -1,0 +1,266 @@
+"""The nspmr-m planner: NSPMR's greedy motion, goal-ray flights, and D* Lite over its memory.
+
+See :mod:`nspmr.planners.nspmr_m` for the design and the measured reason of each decision.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+from nspmr.core.observation import Observation, Point, SensorConfig
+from ..base import Action, Planner
+from .memory import (ANGLES, AXIS, DIAG, DN, INF, LEN, SQRT2, TOL, Memory, ij_of, node_of,
+                     octile)
+from .flight import Flight
+from .search import Search
+
+_TWO_PI = 2.0 * math.pi
+
+
+@dataclass
+class NSPMRM(Flight, Planner):
+    """NSPMR with memory; see the module docstring for the design and every decision."""
+
+    name = "nspmr-m"
+    reference = ("ours: NSPMR (Nguyen & Le, Eqs. 2-4) with a memory of its own readings, "
+                 "D* Lite (Koenig & Likhachev 2002) in traps, goal-ray flights and "
+                 "line-of-sight shortcuts (Theta*, Nash et al. 2007)")
+
+    flights: bool = True        # Eq. 4 with the goal ray itself as a direction (any angle)
+    any_angle: bool = True      # shortcuts through certified free space while planning
+    clearance: float = 0.25     # margin of a shortcut, in lattice pitches (delta / 2)
+    lookahead: float = 3.0      # how far along the plan a shortcut may reach, in sensor ranges
+    penalty: float = 1000.0     # extra cost (m) of moving into a suspect lattice point
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        if self.rays not in (None, 8):
+            raise ValueError(f"nspmr-m reads exactly NSPMR's 8 rays I1..I8, not {self.rays}")
+        for key in ("clearance", "lookahead", "penalty"):
+            v = getattr(self, key)
+            if not (math.isfinite(v) and v >= 0):
+                raise ValueError(f"{key} must be a finite number >= 0, got {v!r}")
+        self.pitch = self.step / 2.0
+
+    def sensor(self) -> SensorConfig:
+        # NSPMR's ring: 8 lattice rays, never shorter than a diagonal step
+        reach = self.pitch * SQRT2 * (1.0 + 1e-6)
+        return SensorConfig(rays=8, range=max(float(self.sensor_range), reach))
+
+    def reset(self, start: Point, goal: Point) -> None:
+        super().reset(start, goal)
+        self.start = (float(start[0]), float(start[1]))
+        self.goal = (float(goal[0]), float(goal[1]))
+        p = self.pitch
+        gi, gj = (self.goal[0] - self.start[0]) / p, (self.goal[1] - self.start[1]) / p
+        self.goal_ij = (gi, gj)
+        # the lattice points within one diagonal step of the goal, linked to it
+        self.links: dict[int, float] = {}
+        for i in range(math.floor(gi) - 1, math.floor(gi) + 3):
+            for j in range(math.floor(gj) - 1, math.floor(gj) + 3):
+                dd = math.hypot(i - gi, j - gj)
+                if dd <= SQRT2 + 1e-9:
+                    self.links[node_of(i, j)] = dd
+        self.memory = Memory()
+        self.node: int | None = 0            # lattice point of the robot; None in flight
+        self.visited: set[int] = {0}
+        self.blocked_links: set[int] = set()
+        self.planning = False
+        self.search: Search | None = None
+        self.flight: tuple | None = None     # (origin node, stop (x, y), stop on a row?)
+        self.no_flight: set[int] = set()
+        self.counts = {"greedy_moves": 0, "flight_legs": 0, "rejoins": 0, "plan_moves": 0,
+                       "shortcut_moves": 0, "searches": 0, "replans": 0, "expansions": 0}
+
+    def point(self, n: int) -> Point:
+        i, j = ij_of(n)
+        return (self.start[0] + self.pitch * i, self.start[1] + self.pitch * j)
+
+    def stats(self) -> dict:
+        exp = self.counts["expansions"] + (self.search.expansions if self.search else 0)
+        return {**self.counts, "expansions": exp, "free_edges": len(self.memory.free),
+                "blocked_edges": len(self.memory.blocked),
+                "lattice_points_visited": len(self.visited)}
+
+    # --- the step ---------------------------------------------------------------------------
+
+    def act(self, obs: Observation) -> Action:
+        dist = obs.goal_distance
+        if obs.goal_range > dist + 1e-9:
+            return Action.move_to(self.goal)             # the goal is in sight: go straight
+        if self.node is None:
+            return self.continue_flight(obs)
+        n = self.node
+        ranges = obs.ranges.tolist()
+        new, suspects = self.memory.record(n, ranges, obs.max_range, self.pitch)
+        new_links = []
+        if n in self.links and n not in self.blocked_links:
+            self.blocked_links.add(n)                    # within a step, yet not in sight
+            new_links.append(n)
+        if not self.planning:
+            action = self.greedy(obs, ranges)
+            if action is not None:
+                return action
+            self.planning = True
+            self.search = None
+        return self.plan(obs, ranges, (new, new_links, suspects))
+
+    # --- open space: NSPMR's Eqs. 2-4 -----------------------------------------------------
+
+    def greedy(self, obs: Observation, ranges: list[float]) -> Action | None:
+        """One step of NSPMR's motion; None when it would loop or has no way (rules II, III)."""
+        n = self.node
+        if self.flights and n not in self.no_flight and obs.goal_range >= obs.max_range:
+            action = self.start_flight(obs)
+            if action is not None:
+                return action
+        k = self.eq4(obs, ranges)
+        if k is None:
+            self.mark("plan", obs, "no valid direction (where rule III fires)")
+            return None
+        nxt = n + DN[k]
+        if nxt in self.visited:
+            self.mark("plan", obs, "the greedy step would close a loop (where rule II fires)")
+            return None
+        self.counts["greedy_moves"] += 1
+        return self.go(nxt)
+
+    def eq4(self, obs: Observation, ranges: list[float]) -> int | None:
+        """Eq. 4 over the open directions (Eq. 3), else over the passable ones; ties CCW."""
+        theta_d = obs.goal_bearing                       # Eq. 2
+        need = min(self.sensor_range, obs.goal_distance)
+        best, best_key = None, None
+        for k in range(8):
+            r = ranges[k]
+            if r <= LEN[k] * self.pitch * (1.0 + TOL):
+                continue                                 # the step itself is blocked
+            is_open = r >= need                          # Eq. 3
+            diff = (ANGLES[k] - theta_d) % _TWO_PI
+            dev = min(diff, _TWO_PI - diff)
+            key = (0 if is_open else 1, round(dev, 9), 0 if diff <= math.pi + 1e-9 else 1)
+            if best_key is None or key < best_key:
+                best, best_key = k, key
+        return best
+
+    def go(self, n: int) -> Action:
+        self.node = n
+        self.visited.add(n)
+        return Action.move_to(self.point(n))
+
+    # --- traps: plan over the memory ---------------------------------------------------------
+
+    def box_needed(self) -> tuple[int, int, int, int]:
+        """The lattice box the search must cover: all that is known, with a free ring round it."""
+        ri, rj = ij_of(self.node)
+        gi, gj = self.goal_ij
+        lo_i, lo_j = min(0, ri, math.floor(gi) - 1), min(0, rj, math.floor(gj) - 1)
+        hi_i, hi_j = max(0, ri, math.floor(gi) + 2), max(0, rj, math.floor(gj) + 2)
+        bx = self.memory.box
+        if bx is not None:
+            lo_i, lo_j = min(lo_i, bx[0]), min(lo_j, bx[1])
+            hi_i, hi_j = max(hi_i, bx[2]), max(hi_j, bx[3])
+        return lo_i, lo_j, hi_i, hi_j
+
+    def plan(self, obs: Observation, ranges: list[float], changes: tuple) -> Action:
+        """One step over the memory: update D* Lite with what changed, then follow it."""
+        need = self.box_needed()
+        s = self.search
+        inside = s is not None and (s.box[0] < need[0] and s.box[1] < need[1]
+                                    and need[2] < s.box[2] and need[3] < s.box[3])
+        if not inside:
+            # (re)start D* Lite on a box with a margin: a ring that holds no known obstacle
+            # changes neither connectivity nor octile lengths (project onto the box)
+            reach = int(obs.max_range / self.pitch) + 2
+            lo_i, lo_j, hi_i, hi_j = need
+            grow = max(2 * reach, 16, (hi_i - lo_i) // 4, (hi_j - lo_j) // 4)
+            box = (lo_i - grow, lo_j - grow, hi_i + grow, hi_j + grow)
+            if s is not None:
+                self.counts["expansions"] += s.expansions
+            links = {n: (INF if n in self.blocked_links else c) for n, c in self.links.items()}
+            s = self.search = Search(self.memory, box, links, self.goal_ij, self.node,
+                                     round(AXIS * self.penalty / self.pitch))
+            self.counts["searches"] += 1
+        else:
+            s.advance(self.node)
+            if any(changes):
+                s.change(*changes)
+                self.counts["replans"] += 1
+            s.compute()                                   # little to do when nothing changed
+        here = s.start
+        if s.cost_to_goal(here) == INF:
+            return Action.give_up("the free region known to be connected to the robot is "
+                                  "closed and does not hold the goal")
+        if self.flights and self.node not in self.no_flight and obs.goal_range >= obs.max_range:
+            # the way is open again: nothing known lengthens the lattice path from here, and
+            # the goal ray is open (Eq. 3), so fly as in open space; once per lattice point
+            i, j = ij_of(self.node)
+            gi, gj = self.goal_ij
+            if s.cost_to_goal(here) <= AXIS * octile(gi - i, gj - j) + DIAG:
+                action = self.start_flight(obs)
+                if action is not None:
+                    return action
+        step = self.best_step(s, here, obs.goal_bearing)
+        k, nxt, cost = step
+        if k < 0:                                         # only the goal link is left
+            return Action.give_up("the goal is within a step but out of sight")
+        if ranges[k] <= LEN[k] * self.pitch * (1.0 + TOL):
+            # never happens: the memory update above has blocked this edge
+            raise AssertionError("planned a move its own ray reads blocked")
+        if self.any_angle:
+            far = self.shortcut(s, here, k, nxt)
+            if far is not None:
+                self.counts["shortcut_moves"] += 1
+                return self.go(far)
+        self.counts["plan_moves"] += 1
+        return self.go(s.global_of(nxt))
+
+    def best_step(self, s: Search, here: int, theta_d: float, allowed=None):
+        """argmin of c + g over the successors, ties to Eq. 4 (nearest the goal bearing)."""
+        best, best_key = None, None
+        for cost, k, t in s.successors(here):
+            if cost == INF or (allowed is not None and (k < 0 or not allowed(k, t))):
+                continue
+            if k < 0:
+                key = (cost, 0.0, 0)
+            else:
+                diff = (ANGLES[k] - theta_d) % _TWO_PI
+                dev = min(diff, _TWO_PI - diff)
+                key = (cost, round(dev, 9), 0 if diff <= math.pi + 1e-9 else 1)
+            if best_key is None or key < best_key:
+                best, best_key = (k, t, cost), key
+        return best
+
+    def shortcut(self, s: Search, here: int, k: int, nxt: int) -> int | None:
+        """The farthest point of the plan that a certified straight segment reaches.
+
+        This is the line-of-sight test of Theta* (Nash et al. 2007) used as
+        A*'s post-smoothing along the current plan: the segment must lie, with
+        its clearance margin, in lattice squares that the memory's free ray
+        segments close off (``Memory.square_certified``).
+        """
+        mem = self.memory
+        i0, j0 = ij_of(s.global_of(here))
+        margin = self.clearance
+        if not mem.segment_certified((i0, j0), (i0, j0), margin):
+            return None                                   # the robot's own squares first
+        far_nodes = max(2, int(self.lookahead * self.sensor_range / self.pitch))
+        gi, gj = self.goal_ij
+        best = None
+        cur, first, straight = nxt, k, True
+        for _ in range(far_nodes):
+            if cur == s.GOAL or cur in s.open:
+                break                                     # only consistent points of the plan
+            ci, cj = ij_of(s.global_of(cur))
+            st = self.best_step(s, cur, math.atan2(gj - cj, gi - ci) % _TWO_PI)
+            if st is None or st[0] < 0 or st[1] in s.open:
+                break
+            cur = st[1]
+            straight = straight and st[0] == first
+            if straight:
+                continue                                  # still one lattice line
+            ti, tj = ij_of(s.global_of(cur))
+            if not mem.segment_certified((i0, j0), (ti, tj), margin):
+                break
+            best = cur
+        return None if best is None else s.global_of(best)
