@@ -53,10 +53,10 @@ def test_a_reading_frees_the_edges_before_it_and_blocks_the_one_it_ends_on():
     m = Memory()
     ranges = [1.0] * 8
     ranges[E] = 0.35                                      # an obstacle point at x = 0.35
-    new, suspects = m.record(node_of(0, 0), ranges, 1.0, P)
+    new, suspects, _ = m.record(node_of(0, 0), ranges, 1.0, P)
     assert {edge(0, 0, E), edge(1, 0, E), edge(2, 0, E)} <= m.free
     assert edge(3, 0, E) not in m.free
-    assert new == [edge(3, 0, E)] and m.blocked == {edge(3, 0, E)}
+    assert new == [edge(3, 0, E)] and set(m.blocked) == {edge(3, 0, E)}
     assert suspects == {node_of(4, 0): True}              # the cell the point falls in
     # a ray reading the full range saw nothing: nine whole edges free, none blocked
     assert edge(-9, 0, E) in m.free and edge(-10, 0, E) not in m.free
@@ -72,7 +72,7 @@ def test_touching_a_lattice_point_blocks_the_edge_into_it():
     m = Memory()
     ranges = [1.0] * 8
     ranges[N] = 0.3                                       # touches the lattice point (0, 3)
-    new, suspects = m.record(node_of(0, 0), ranges, 1.0, P)
+    new, suspects, _ = m.record(node_of(0, 0), ranges, 1.0, P)
     assert edge(0, 1, N) in m.free and edge(0, 2, N) not in m.free
     assert new == [edge(0, 2, N)] and suspects == {node_of(0, 3): True}
 
@@ -81,7 +81,7 @@ def test_a_diagonal_hit_at_the_crossing_of_two_diagonals_makes_nothing_suspect()
     m = Memory()
     ranges = [1.0] * 8
     ranges[NE] = 0.5 * math.sqrt(2.0) * P                 # the middle of the first NE edge
-    new, suspects = m.record(node_of(0, 0), ranges, 1.0, P)
+    new, suspects, _ = m.record(node_of(0, 0), ranges, 1.0, P)
     assert new == [edge(0, 0, NE)] and suspects == {}
 
 
@@ -92,7 +92,7 @@ def test_a_suspect_point_swept_later_is_cleared():
     m.record(node_of(0, 0), ranges, 1.0, P)
     assert node_of(2, 0) in m.suspect
     # seen from (2, -3), the N ray runs through (2, 0): it was a thin or slanted obstacle
-    _, suspects = m.record(node_of(2, -3), [1.0] * 8, 1.0, P)
+    _, suspects, _ = m.record(node_of(2, -3), [1.0] * 8, 1.0, P)
     assert suspects == {node_of(2, 0): False} and not m.suspect
     assert edge(1, 0, E) in m.blocked                     # the hard fact stays
 
@@ -174,8 +174,13 @@ def test_incremental_d_star_lite_agrees_with_dijkstra_after_every_change(seed, m
         for _ in range(rng.randint(0, 4)):
             e = edge(rng.randint(-4, 4), rng.randint(-4, 4), rng.randint(0, 7))
             if e not in mem.blocked:
-                mem.blocked.add(e)
+                mem.blocked[e] = 0.0
                 edges.append(e)
+        freed = []                                        # moving obstacles: edges reopen
+        for e in list(mem.blocked):
+            if e not in edges and rng.random() < 0.15:
+                del mem.blocked[e]
+                freed.append(e)
         for _ in range(rng.randint(0, 2)):
             suspects[node_of(rng.randint(-4, 4), rng.randint(-4, 4))] = rng.random() < 0.6
         cut = [n for n in links if rng.random() < 0.05]
@@ -183,7 +188,7 @@ def test_incremental_d_star_lite_agrees_with_dijkstra_after_every_change(seed, m
         here = node_of(max(-4, min(4, i + rng.randint(-moves, moves))),
                        max(-4, min(4, j + rng.randint(-moves, moves))))
         search.advance(here)
-        search.change(edges, cut, suspects)
+        search.change(edges, cut, suspects, freed)
         search.compute()
         truth = dijkstra(search).get(search.start, INF)
         assert search.cost_to_goal(search.start) == truth
@@ -255,7 +260,8 @@ def test_a_loop_hands_over_to_planning_and_a_sealed_start_is_unreachable():
     a = p.act(observe(p, (0.0, 0.0), blocked_east, goal_range=0.05))
     assert a.target == pytest.approx((0.0, 0.1)) and not p.planning
     # at (0, 0.1) Eq. 4 picks south again, a point already visited: a loop
-    b = p.act(observe(p, a.target, [0.05, 0.05, 0.05, 1.0, 1.0, 1.0, 1.0, 0.05],
+    # (north reads 0.9: the point at y = 1 that the first north ray could not see)
+    b = p.act(observe(p, a.target, [0.05, 0.05, 0.9, 1.0, 1.0, 1.0, 1.0, 0.05],
                       goal_range=0.05))
     assert p.planning and [e.kind for e in p.events] == ["plan"]
     assert not b.unreachable
@@ -266,7 +272,7 @@ def test_a_loop_hands_over_to_planning_and_a_sealed_start_is_unreachable():
 
 def test_options_are_checked():
     with pytest.raises(ValueError, match="8 rays"):
-        NSPMRM(rays=16)
+        NSPMRM(rays=12)
     with pytest.raises(ValueError, match="clearance"):
         NSPMRM(clearance=-0.1)
     with pytest.raises(ValueError, match="penalty"):

@@ -329,6 +329,17 @@ def _cmd_bench(args) -> int:
 def _cmd_report(args) -> int:
     from nspmr.evaluation import report as rp
 
+    if args.paired:
+        from nspmr.evaluation import paired as pr
+
+        runs = pr.load_runs(args.db)
+        for label in args.paired:
+            if label not in runs:
+                raise UsageError(f"--paired: no configuration {label!r} in {args.db} "
+                                 f"(known: {', '.join(sorted(runs))})")
+        a, b = args.paired
+        print(pr.table(pr.compare(runs[a], runs[b]), a, b))
+        return 0
     groups = rp.load_groups(args.db)
     text = rp.pivot(groups) if args.pivot else rp.table(groups)
     print(text)

@@ -230,6 +230,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--pivot", action="store_true",
                    help="one row per map, one column per planner: success rate / median "
                    "length / optimum (a single run: its length / optimum, or its status)")
+    p.add_argument("--paired", nargs=2, metavar=("A", "B"),
+                   help="compare two planner configurations row by row: wins, ties (within "
+                   "1 %%), losses per map and a bootstrap 95 %% interval of each median")
 
     sub.add_parser("list", help="list the planners and the built-in scenarios",
                    description="List the planners (with their sources and options) and the "

@@ -26,6 +26,11 @@ class Action:
         return Action(unreachable=True, reason=reason)
 
     @staticmethod
+    def declare_unreachable(reason: str) -> "Action":
+        """A proven verdict: the goal cannot be reached."""
+        return Action(unreachable=True, reason=reason)
+
+    @staticmethod
     def stay(seconds: float) -> "Action":
         """Wait in place for ``seconds`` of simulated time."""
         if not (isinstance(seconds, (int, float)) and math.isfinite(seconds) and seconds > 0):

@@ -32,6 +32,8 @@ class Flight:
         dist = math.hypot(dx, dy)
         ux, uy = dx / dist, dy / dist
         tmax = obs.goal_range / self.pitch * (1.0 - 1e-6)
+        if self.memory.moved:                            # among movers: legs within caution
+            tmax = min(tmax, self.caution / self.pitch)
         best = None
         for on_row, pos, u in ((True, y, uy), (False, x, ux)):
             if abs(u) < 1e-9:
@@ -69,7 +71,7 @@ class Flight:
     def continue_flight(self, obs: Observation) -> Action:
         """At a flight stop: fly on while the goal ray is open, else back onto the lattice."""
         origin, (x, y), on_row = self.flight
-        if self.flights:
+        if self.flights and not self.near_mover(obs):
             leg = self.flight_step(obs, x, y)
             if leg is not None and leg[2] >= 1.0:
                 self.flight = (origin, leg[0], leg[1])

@@ -72,19 +72,24 @@ class Memory:
 
     def __init__(self) -> None:
         self.free: set[int] = set()          # edge keys some ray swept free
-        self.blocked: set[int] = set()       # edge keys some ray found an obstacle point on
+        self.blocked: dict[int, float] = {}  # edge key -> when a ray last found an obstacle on it
         self.free_nodes: set[int] = {0}      # lattice points a ray swept or the robot stood on
         self.suspect: set[int] = set()       # far ends of blocked edges, not known free
         self.certified: set[int] = set()     # lattice squares (lower-left node) known free
         self.box = None                      # bounding box of the blocked edges' ends
+        self.moved = False                   # a reading contradicted the memory: things move
 
-    def record(self, n: int, ranges: list[float], max_range: float, pitch: float):
-        """Store the 8 readings taken at lattice point n.
+    def record(self, n: int, ranges: list[float], max_range: float, pitch: float,
+               now: float = 0.0):
+        """Store the 8 lattice readings taken at lattice point n at time ``now``.
 
-        Returns the newly blocked edges and the points whose suspicion changed,
-        as a dict point -> True (now suspect) or False (swept free).
+        Returns the newly blocked edges, the points whose suspicion changed
+        (a dict point -> True (now suspect) or False (swept free)) and the
+        edges that were blocked and that a ray now sweeps free (something
+        moved away: a contradiction, which sets ``moved``).  An edge found
+        blocked again gets the new time (``forget`` ages it from there).
         """
-        new_edges, hits, swept_all = [], [], [(n,)]
+        new_edges, hits, swept_all, freed = [], [], [(n,)], []
         free, blocked, free_nodes, suspect = self.free, self.blocked, self.free_nodes, self.suspect
         free_nodes.add(n)
         for k in range(8):
@@ -94,21 +99,31 @@ class Memory:
             stride = DN[k] * 4
             first = edge_key(n, k)
             if nf > 0:
-                free.update(range(first, first + nf * stride, stride))
+                edges = range(first, first + nf * stride, stride)
+                free.update(edges)
+                if blocked:
+                    for e in edges:
+                        if e in blocked:          # blocked before, free now: it moved away
+                            del blocked[e]
+                            freed.append(e)
                 swept = range(n + DN[k], n + (nf + 1) * DN[k], DN[k])
                 free_nodes.update(swept)
                 swept_all.append(swept)
             if rk < max_range:                    # an obstacle point: its edge is blocked
                 e = first + nf * stride
+                if e in free:                     # swept free before, blocked now: it came
+                    self.moved = True
                 if e not in blocked:
-                    blocked.add(e)
                     new_edges.append(e)
                     self._grow_box(n + nf * DN[k], n + (nf + 1) * DN[k])
+                blocked[e] = now
                 # the cell it falls in: the lattice point just beyond it on the ray, unless
                 # a diagonal ray meets the obstacle at the crossing of two diagonals, where
                 # any of three points beyond may be the one touched
                 if not (k % 2 and abs(r - (nf + 0.5) * SQRT2) < 1e-6):
                     hits.append(n + (nf + 1) * DN[k])
+        if freed:
+            self.moved = True
         changes: dict[int, bool] = {}
         if suspect:                               # swept free: no longer suspect
             for sw in swept_all:
@@ -119,7 +134,21 @@ class Memory:
             if m not in free_nodes and m not in suspect:
                 suspect.add(m)
                 changes[m] = True
-        return new_edges, changes
+        return new_edges, changes, freed
+
+    def mark_suspect(self, m: int) -> bool:
+        """An off-lattice ray's obstacle point falls in lattice cell m (72 rays): suspect it."""
+        if m in self.free_nodes or m in self.suspect:
+            return False
+        self.suspect.add(m)
+        return True
+
+    def forget(self, now: float, after: float) -> list[int]:
+        """Ageing for moving obstacles: unblock the edges not seen blocked for ``after`` s."""
+        old = [e for e, t in self.blocked.items() if t < now - after]
+        for e in old:
+            del self.blocked[e]
+        return old
 
     def _grow_box(self, a: int, b: int) -> None:
         (ai, aj), (bi, bj) = ij_of(a), ij_of(b)

@@ -8,6 +8,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+from nspmr.core.errors import PlannerError
 from nspmr.core.observation import Observation, Point, SensorConfig
 from ..base import Action, Planner
 from .memory import (ANGLES, AXIS, DIAG, DN, INF, LEN, SQRT2, TOL, Memory, ij_of, node_of,
@@ -27,26 +28,30 @@ class NSPMRM(Flight, Planner):
                  "D* Lite (Koenig & Likhachev 2002) in traps, goal-ray flights and "
                  "line-of-sight shortcuts (Theta*, Nash et al. 2007)")
 
+    greedy: bool = True         # NSPMR's greedy Eq. 4 until it would loop (False: plan at once)
     flights: bool = True        # Eq. 4 with the goal ray itself as a direction (any angle)
     any_angle: bool = True      # shortcuts through certified free space while planning
     clearance: float = 0.25     # margin of a shortcut, in lattice pitches (delta / 2)
     lookahead: float = 3.0      # how far along the plan a shortcut may reach, in sensor ranges
     penalty: float = 1000.0     # extra cost (m) of moving into a suspect lattice point
+    forget_after: float = 2.0   # once things are seen to move: s until a blocked edge is forgotten
+    caution: float = 0.3        # once things are seen to move: look twice within this range (m)
 
     def __post_init__(self) -> None:
         super().__post_init__()
-        if self.rays not in (None, 8):
-            raise ValueError(f"nspmr-m reads exactly NSPMR's 8 rays I1..I8, not {self.rays}")
-        for key in ("clearance", "lookahead", "penalty"):
+        if self.rays is not None and self.rays % 8:
+            raise ValueError(f"nspmr-m needs a multiple of 8 rays (NSPMR's I1..I8 are among "
+                             f"them), got {self.rays}")
+        for key in ("clearance", "lookahead", "penalty", "forget_after", "caution"):
             v = getattr(self, key)
             if not (math.isfinite(v) and v >= 0):
                 raise ValueError(f"{key} must be a finite number >= 0, got {v!r}")
         self.pitch = self.step / 2.0
 
     def sensor(self) -> SensorConfig:
-        # NSPMR's ring: 8 lattice rays, never shorter than a diagonal step
+        # NSPMR's ring (8 lattice rays, or a multiple), never shorter than a diagonal step
         reach = self.pitch * SQRT2 * (1.0 + 1e-6)
-        return SensorConfig(rays=8, range=max(float(self.sensor_range), reach))
+        return SensorConfig(rays=self.rays or 8, range=max(float(self.sensor_range), reach))
 
     def reset(self, start: Point, goal: Point) -> None:
         super().reset(start, goal)
@@ -66,12 +71,18 @@ class NSPMRM(Flight, Planner):
         self.node: int | None = 0            # lattice point of the robot; None in flight
         self.visited: set[int] = {0}
         self.blocked_links: set[int] = set()
-        self.planning = False
+        self.planning = not self.greedy
         self.search: Search | None = None
         self.flight: tuple | None = None     # (origin node, stop (x, y), stop on a row?)
         self.no_flight: set[int] = set()
+        self.look: tuple | None = None       # caution: (node, readings) of the first look
+        self.tick = 1e-2                     # a step's duration (s), learnt from the clock
+        self.last_time: float | None = None
+        self.pending: tuple = ([], [], {}, [])   # changes not yet given to the search
+        self.waited = 0.0                    # time waited for a closed way to reopen
         self.counts = {"greedy_moves": 0, "flight_legs": 0, "rejoins": 0, "plan_moves": 0,
-                       "shortcut_moves": 0, "searches": 0, "replans": 0, "expansions": 0}
+                       "shortcut_moves": 0, "searches": 0, "replans": 0, "expansions": 0,
+                       "looks": 0, "waits": 0, "forgotten": 0, "ray_suspects": 0}
 
     def point(self, n: int) -> Point:
         i, j = ij_of(n)
@@ -86,36 +97,110 @@ class NSPMRM(Flight, Planner):
     # --- the step ---------------------------------------------------------------------------
 
     def act(self, obs: Observation) -> Action:
+        if self.last_time is not None and obs.time > self.last_time:
+            self.tick = obs.time - self.last_time        # the clock says how long a step takes
+        self.last_time = obs.time
         dist = obs.goal_distance
         if obs.goal_range > dist + 1e-9:
             return Action.move_to(self.goal)             # the goal is in sight: go straight
         if self.node is None:
             return self.continue_flight(obs)
         n = self.node
-        ranges = obs.ranges.tolist()
-        new, suspects = self.memory.record(n, ranges, obs.max_range, self.pitch)
+        every = len(obs.ranges) // 8
+        ranges = obs.ranges[::every].tolist()            # I1..I8: the lattice rays
+        mem = self.memory
+        new, suspects, freed = mem.record(n, ranges, obs.max_range, self.pitch, obs.time)
+        if every > 1:
+            self.off_lattice_hits(n, obs, every, suspects)
+        if mem.moved:
+            old = mem.forget(obs.time, self.forget_after)
+            self.counts["forgotten"] += len(old)
+            freed = freed + old
         new_links = []
         if n in self.links and n not in self.blocked_links:
             self.blocked_links.add(n)                    # within a step, yet not in sight
             new_links.append(n)
+        # what changed since the search last heard (a wait may come between)
+        pend = self.pending
+        pend[0].extend(new)
+        pend[1].extend(new_links)
+        pend[2].update(suspects)
+        pend[3].extend(freed)
+        avoid = 0
+        if mem.moved:
+            look = self.look_twice(obs)
+            if isinstance(look, Action):
+                return look
+            avoid = look
         if not self.planning:
-            action = self.greedy(obs, ranges)
+            action = self.greedy_step(obs, ranges, avoid)
             if action is not None:
+                self.pending = ([], [], {}, [])
                 return action
             self.planning = True
             self.search = None
-        return self.plan(obs, ranges, (new, new_links, suspects))
+        self.pending = ([], [], {}, [])
+        return self.plan(obs, ranges, pend, avoid)
+
+    def off_lattice_hits(self, n: int, obs: Observation, every: int, suspects: dict) -> None:
+        """A ring finer than 8: each other ray's obstacle point makes its lattice cell suspect."""
+        i, j = ij_of(n)
+        mr, p = obs.max_range, self.pitch
+        for idx, (a, r) in enumerate(zip(obs.angles.tolist(), obs.ranges.tolist())):
+            if idx % every == 0 or r >= mr:
+                continue
+            t = r / p + 1e-6                             # nudged past the face it met
+            x, y = i + t * math.cos(a), j + t * math.sin(a)
+            fx, fy = x - math.floor(x), y - math.floor(y)
+            if min(abs(fx - 0.5), abs(fy - 0.5)) < 1e-6:
+                continue                                 # on a cell border: any side may be it
+            m = node_of(round(x), round(y))
+            if self.memory.mark_suspect(m):
+                suspects[m] = True
+                self.counts["ray_suspects"] += 1
+
+    def look_twice(self, obs: Observation) -> "Action | int":
+        """Wait or detour among moving things: the directions to avoid now, or a wait.
+
+        Once the memory has seen the world move, whenever something is nearer
+        than ``caution`` the robot waits one step's time and looks again; the
+        lattice directions within 45 deg of a ray whose reading shrank
+        meanwhile (something closing in) are avoided for this move (a detour).
+        When every direction is avoided it waits again (let it pass).
+        """
+        r = obs.ranges
+        if float(r.min()) >= self.caution:
+            self.look = None
+            return 0
+        if self.look is None or self.look[0] != self.node:
+            self.look = (self.node, r.copy())
+            self.counts["looks"] += 1
+            return Action.stay(self.tick)
+        before = self.look[1]
+        self.look = None
+        avoid = 0
+        every = len(r) // 8
+        for idx in range(len(r)):
+            if r[idx] < before[idx] - 1e-9:
+                k = idx // every                        # the lattice ray at or before it
+                for d in (-1, 0, 1, 2 if idx % every else 1):
+                    avoid |= 1 << ((k + d) % 8)
+        if avoid == 0xFF:
+            self.counts["waits"] += 1
+            return Action.stay(self.tick)                # closing in from all round: wait
+        return avoid
 
     # --- open space: NSPMR's Eqs. 2-4 -----------------------------------------------------
 
-    def greedy(self, obs: Observation, ranges: list[float]) -> Action | None:
+    def greedy_step(self, obs: Observation, ranges: list[float], avoid: int = 0) -> Action | None:
         """One step of NSPMR's motion; None when it would loop or has no way (rules II, III)."""
         n = self.node
-        if self.flights and n not in self.no_flight and obs.goal_range >= obs.max_range:
+        if self.flights and not avoid and n not in self.no_flight and \
+                obs.goal_range >= obs.max_range and not self.near_mover(obs):
             action = self.start_flight(obs)
             if action is not None:
                 return action
-        k = self.eq4(obs, ranges)
+        k = self.eq4(obs, ranges, avoid)
         if k is None:
             self.mark("plan", obs, "no valid direction (where rule III fires)")
             return None
@@ -126,14 +211,18 @@ class NSPMRM(Flight, Planner):
         self.counts["greedy_moves"] += 1
         return self.go(nxt)
 
-    def eq4(self, obs: Observation, ranges: list[float]) -> int | None:
+    def near_mover(self, obs: Observation) -> bool:
+        """Things move and something is within ``caution``: no long flight legs now."""
+        return self.memory.moved and float(obs.ranges.min()) < self.caution
+
+    def eq4(self, obs: Observation, ranges: list[float], avoid: int = 0) -> int | None:
         """Eq. 4 over the open directions (Eq. 3), else over the passable ones; ties CCW."""
         theta_d = obs.goal_bearing                       # Eq. 2
         need = min(self.sensor_range, obs.goal_distance)
         best, best_key = None, None
         for k in range(8):
             r = ranges[k]
-            if r <= LEN[k] * self.pitch * (1.0 + TOL):
+            if r <= LEN[k] * self.pitch * (1.0 + TOL) or avoid >> k & 1:
                 continue                                 # the step itself is blocked
             is_open = r >= need                          # Eq. 3
             diff = (ANGLES[k] - theta_d) % _TWO_PI
@@ -162,7 +251,8 @@ class NSPMRM(Flight, Planner):
             hi_i, hi_j = max(hi_i, bx[2]), max(hi_j, bx[3])
         return lo_i, lo_j, hi_i, hi_j
 
-    def plan(self, obs: Observation, ranges: list[float], changes: tuple) -> Action:
+    def plan(self, obs: Observation, ranges: list[float], changes: tuple,
+             avoid: int = 0) -> Action:
         """One step over the memory: update D* Lite with what changed, then follow it."""
         need = self.box_needed()
         s = self.search
@@ -189,9 +279,17 @@ class NSPMRM(Flight, Planner):
             s.compute()                                   # little to do when nothing changed
         here = s.start
         if s.cost_to_goal(here) == INF:
-            return Action.give_up("the free region known to be connected to the robot is "
-                                  "closed and does not hold the goal")
-        if self.flights and self.node not in self.no_flight and obs.goal_range >= obs.max_range:
+            if self.memory.moved and self.waited < 3.0 * self.forget_after:
+                # things move: what closed the way may leave; wait while the memory ages
+                self.waited += self.forget_after / 4.0
+                self.counts["waits"] += 1
+                return Action.stay(self.forget_after / 4.0)
+            return Action.declare_unreachable(
+                "the free region known to be connected to the robot is closed and does not "
+                "hold the goal")
+        self.waited = 0.0
+        if self.flights and not avoid and self.node not in self.no_flight and \
+                obs.goal_range >= obs.max_range and not self.near_mover(obs):
             # the way is open again: nothing known lengthens the lattice path from here, and
             # the goal ray is open (Eq. 3), so fly as in open space; once per lattice point
             i, j = ij_of(self.node)
@@ -200,14 +298,21 @@ class NSPMRM(Flight, Planner):
                 action = self.start_flight(obs)
                 if action is not None:
                     return action
-        step = self.best_step(s, here, obs.goal_bearing)
+        allowed = (lambda k, t: not avoid >> k & 1) if avoid else None
+        step = self.best_step(s, here, obs.goal_bearing, allowed)
+        if step is None:                                  # every way out is closing in: wait
+            self.counts["waits"] += 1
+            return Action.stay(self.tick)
         k, nxt, cost = step
         if k < 0:                                         # only the goal link is left
+            if self.memory.moved:
+                self.counts["waits"] += 1
+                return Action.stay(self.tick)             # something stands at the goal
             return Action.give_up("the goal is within a step but out of sight")
         if ranges[k] <= LEN[k] * self.pitch * (1.0 + TOL):
             # never happens: the memory update above has blocked this edge
-            raise AssertionError("planned a move its own ray reads blocked")
-        if self.any_angle:
+            raise PlannerError("nspmr-m planned a move its own ray reads blocked")
+        if self.any_angle and not self.memory.moved:
             far = self.shortcut(s, here, k, nxt)
             if far is not None:
                 self.counts["shortcut_moves"] += 1

@@ -82,6 +82,12 @@ class Search:
             if ni <= 0 or nj <= 0 or ni >= self.W - 1 or nj >= self.H - 1:
                 mask[li * self.H + lj] |= 1 << k
 
+    def _frame_edge(self, a: int, k: int) -> bool:
+        li, lj = divmod(a, self.H)
+        ni, nj = li + DI[k], lj + DJ[k]
+        return ni <= 0 or nj <= 0 or ni >= self.W - 1 or nj >= self.H - 1 or \
+            li <= 0 or lj <= 0 or li >= self.W - 1 or lj >= self.H - 1
+
     def local(self, n: int) -> int | None:
         i, j = ij_of(n)
         li, lj = i - self.fi, j - self.fj
@@ -230,9 +236,24 @@ class Search:
         self.si, self.sj = divmod(self.start, self.H)
         self.km += octile_cost(self.si - old_i, self.sj - old_j)
 
-    def change(self, edges: list[int], links: list[int], suspects: dict[int, bool]) -> None:
+    def change(self, edges: list[int], links: list[int], suspects: dict[int, bool],
+               freed: list[int] = ()) -> None:
         """The update step of D* Lite's main loop, for every edge cost that changed."""
         g, rhs, mask, pen = self.g, self.rhs, self.mask, self.pen
+        for e in freed:                                  # cost down from infinity (it moved)
+            n, k = e >> 2, e & 3
+            a, b = self.local(n), self.local(n + DN[k])
+            if a is None or b is None or not mask[a] >> k & 1:
+                continue
+            if self._frame_edge(a, k):
+                continue                                 # the box's frame stays closed
+            mask[a] &= ~(1 << k)
+            mask[b] &= ~(1 << (k + 4))
+            for u, v in ((a, b), (b, a)):
+                c = COST[k if u == a else k + 4] + pen.get(v, 0) + g.get(v, INF)
+                if c < rhs.get(u, INF):
+                    rhs[u] = c
+                    self.update(u)
         for e in edges:                                  # cost up to infinity
             n, k = e >> 2, e & 3
             a, b = self.local(n), self.local(n + DN[k])
