@@ -78,6 +78,8 @@ class Memory:
         self.certified: set[int] = set()     # lattice squares (lower-left node) known free
         self.box = None                      # bounding box of the blocked edges' ends
         self.moved = False                   # a reading contradicted the memory: things move
+        self.corners: set[int] = set()       # diagonal edges closed between two suspect points
+        self.use_corners = True              # off once a verdict had to be checked without them
 
     def record(self, n: int, ranges: list[float], max_range: float, pitch: float,
                now: float = 0.0):
@@ -134,7 +136,41 @@ class Memory:
             if m not in free_nodes and m not in suspect:
                 suspect.add(m)
                 changes[m] = True
+        if self.use_corners:
+            for m, now_suspect in changes.items():
+                self._corners_at(m, now_suspect, now, new_edges, freed)
         return new_edges, changes, freed
+
+    def _corners_at(self, m: int, now_suspect: bool, now: float, new_edges: list,
+                    freed: list) -> None:
+        """The corner rule: the diagonal edge that passes between two suspect points is closed.
+
+        Two suspect points that are diagonal neighbours are two obstacle cells
+        touching at a corner (a staircase wall on a grid map): the other
+        diagonal of their square squeezes between them.  Closed, unless a ray
+        has swept it free; reopened when either point is cleared.
+        """
+        for k in (1, 3, 5, 7):
+            m2 = m + DN[k]
+            a, b = m + DN[k - 1], m + DN[(k + 1) % 8]
+            e = edge_key(a, DIR_OF[b - a])
+            if now_suspect:
+                if m2 in self.suspect and e not in self.free and e not in self.blocked:
+                    self.blocked[e] = now
+                    self.corners.add(e)
+                    new_edges.append(e)
+                    self._grow_box(a, b)
+            elif e in self.corners:
+                self.corners.discard(e)
+                if self.blocked.pop(e, None) is not None:
+                    freed.append(e)
+
+    def drop_corners(self) -> list[int]:
+        """Forget every corner closure (they are guesses); returns the edges reopened."""
+        out = [e for e in self.corners if self.blocked.pop(e, None) is not None]
+        self.corners.clear()
+        self.use_corners = False
+        return out
 
     def mark_suspect(self, m: int) -> bool:
         """An off-lattice ray's obstacle point falls in lattice cell m (72 rays): suspect it."""
@@ -145,7 +181,7 @@ class Memory:
 
     def forget(self, now: float, after: float) -> list[int]:
         """Ageing for moving obstacles: unblock the edges not seen blocked for ``after`` s."""
-        old = [e for e, t in self.blocked.items() if t < now - after]
+        old = [e for e, t in self.blocked.items() if t < now - after and e not in self.corners]
         for e in old:
             del self.blocked[e]
         return old

@@ -34,6 +34,7 @@ class NSPMRM(Flight, Planner):
     clearance: float = 0.25     # margin of a shortcut, in lattice pitches (delta / 2)
     lookahead: float = 3.0      # how far along the plan a shortcut may reach, in sensor ranges
     penalty: float = 1000.0     # extra cost (m) of moving into a suspect lattice point
+    ties: str = "bearing"       # among equal plan costs: "bearing" (Eq. 4) or "distance" (to the goal)
     forget_after: float = 2.0   # once things are seen to move: s until a blocked edge is forgotten
     caution: float = 0.3        # once things are seen to move: look twice within this range (m)
 
@@ -46,6 +47,8 @@ class NSPMRM(Flight, Planner):
             v = getattr(self, key)
             if not (math.isfinite(v) and v >= 0):
                 raise ValueError(f"{key} must be a finite number >= 0, got {v!r}")
+        if self.ties not in ("distance", "bearing"):
+            raise ValueError(f"ties must be 'distance' or 'bearing', got {self.ties!r}")
         self.pitch = self.step / 2.0
 
     def sensor(self) -> SensorConfig:
@@ -278,6 +281,12 @@ class NSPMRM(Flight, Planner):
                 self.counts["replans"] += 1
             s.compute()                                   # little to do when nothing changed
         here = s.start
+        if s.cost_to_goal(here) == INF and self.memory.corners:
+            # the verdict rests on hard facts only: check it again without the corner rule
+            self.memory.drop_corners()
+            self.search = None
+            self.mark("corners", obs, "no way with the corner rule: checked without it")
+            return self.plan(obs, ranges, ([], [], {}, []), avoid)
         if s.cost_to_goal(here) == INF:
             if self.memory.moved and self.waited < 3.0 * self.forget_after:
                 # things move: what closed the way may leave; wait while the memory ages
@@ -328,6 +337,9 @@ class NSPMRM(Flight, Planner):
                 continue
             if k < 0:
                 key = (cost, 0.0, 0)
+            elif self.ties == "distance":
+                ti, tj = ij_of(s.global_of(t))
+                key = (cost, round(math.hypot(ti - self.goal_ij[0], tj - self.goal_ij[1]), 9), k)
             else:
                 diff = (ANGLES[k] - theta_d) % _TWO_PI
                 dev = min(diff, _TWO_PI - diff)
