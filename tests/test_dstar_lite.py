@@ -15,7 +15,8 @@ from nspmr.scenarios.generate import random_polygons, u_cup, walled_goal
 from nspmr.world.grid import GridMap
 from nspmr.world.maps import load_movingai_scen
 from nspmr.core.observation import Observation, SensorConfig
-from nspmr.planners.dstar_lite import AXIS, DIAG, GOAL, INF, DStarLite
+from nspmr.planners.dstar_lite import AXIS, DIAG, DIR_OF, DN, GOAL, INF, DStarLite, ij
+from nspmr.planners.dstar_lite import vertex as V
 from nspmr.evaluation.optimum import grid_shortest_path, shortest_path
 from nspmr.scenarios.spec import Robot, Scenario
 
@@ -64,12 +65,16 @@ def dijkstra_from_goal(planner, window):
     ``window`` = (lo, hi): only cells with lo <= i, j <= hi exist (the test walls them in).
     """
     lo, hi = window
-    blocked = planner.blocked
+    blocked = {ij(b) for b in planner.blocked}
+
+    def cut(c, n):
+        return planner.cut.get(V(*c), 0) >> DIR_OF[V(*n) - V(*c)] & 1
+
     dist = {}
     heap = []
     for c, w in planner.goal_cells.items():
-        if c not in blocked and c not in planner.goal_cut:
-            heap.append((w, c))
+        if c not in planner.blocked and c not in planner.goal_cut:
+            heap.append((w, ij(c)))
     heapq.heapify(heap)
     while heap:
         d, c = heapq.heappop(heap)
@@ -82,7 +87,7 @@ def dijkstra_from_goal(planner, window):
                 n = (i + di, j + dj)
                 if (di, dj) == (0, 0) or n in dist or not (lo <= n[0] <= hi and lo <= n[1] <= hi):
                     continue
-                if n in blocked or (c, n) in planner.cut:
+                if n in blocked or cut(c, n):
                     continue
                 if di and dj:
                     if (i + di, j) in blocked or (i, j + dj) in blocked:
@@ -90,7 +95,7 @@ def dijkstra_from_goal(planner, window):
                     heapq.heappush(heap, (d + DIAG, n))
                 else:
                     heapq.heappush(heap, (d + AXIS, n))
-    return dist
+    return {V(*c): d for c, d in dist.items()}
 
 
 class Recording(DStarLite):
@@ -183,7 +188,7 @@ def test_initialize_puts_only_the_goal_in_u_with_key_h_and_0():
     assert set(p.open) == {GOAL}
     assert p.rhs[GOAL] == 0 and p.g.get(GOAL, INF) == INF and p.k_m == 0
     # h(s_start, s_goal) runs through the cheapest goal cell: (4, 0), then one cell on
-    assert p.goal_cells[(4, 0)] == AXIS and p.goal_cells[(5, 0)] == 1
+    assert p.goal_cells[V(4, 0)] == AXIS and p.goal_cells[V(5, 0)] == 1
     assert p.open[GOAL] == (5 * AXIS, 0)
     assert p.u_top() == (GOAL, (5 * AXIS, 0))
 
@@ -191,14 +196,14 @@ def test_initialize_puts_only_the_goal_in_u_with_key_h_and_0():
 def test_calculate_key_is_min_g_rhs_plus_h_plus_k_m():
     p = DStarLite(step=0.2, sensor_range=1.0)
     p.reset((0.0, 0.0), (2.0, 0.0))
-    s = (2, 1)
+    s = V(2, 1)
     p.g[s], p.rhs[s], p.k_m = 3 * AXIS, 2 * AXIS, 7
     h = AXIS + DIAG                                        # octile from (0, 0) to (2, 1)
     assert p.calculate_key(s) == (2 * AXIS + h + 7, 2 * AXIS)
     p.g[s] = AXIS                                          # now g < rhs
     assert p.calculate_key(s) == (AXIS + h + 7, AXIS)
     # the key follows the robot: h is measured from the current s_start
-    p.s_start = (2, 1)
+    p.s_start = V(2, 1)
     assert p.calculate_key(s) == (AXIS + 7, AXIS)
 
 
@@ -223,7 +228,7 @@ def test_u_orders_keys_lexicographically_and_skips_stale_entries():
 def test_update_vertex_keeps_exactly_the_inconsistent_vertices_in_u():
     p = DStarLite(step=0.2, sensor_range=1.0)
     p.reset((0.0, 0.0), (2.0, 0.0))
-    s = (3, 0)
+    s = V(3, 0)
     p.g[s], p.rhs[s] = INF, 4 * AXIS
     p.update_vertex(s)
     assert p.open[s] == p.calculate_key(s)
@@ -240,7 +245,7 @@ def test_first_search_on_an_empty_grid_gives_the_octile_distance():
     p.reset((0.0, 0.0), (1.0, 0.5))                       # cell (10, 5)
     p.compute_shortest_path()
     # to (9, 4), then the diagonal goal edge (its own cell's edge costs one unit more)
-    assert p.rhs[(0, 0)] == 5 * AXIS + 5 * DIAG
+    assert p.rhs[V(0, 0)] == 5 * AXIS + 5 * DIAG
     assert p.counts["replans"] == 1
 
 
@@ -253,12 +258,12 @@ def test_a_wall_seen_ahead_is_marked_and_the_plan_goes_round_it():
     obs = observe(p, (0.0, 0.0), goal, wall=(0.35, 0.3))
     action = p.act(obs)
     # each hit lies on the face x = 0.35 of the column i = 4 and marks the cell behind it
-    assert p.blocked == {(4, j) for j in range(-3, 4)}
+    assert p.blocked == {V(4, j) for j in range(-3, 4)}
     assert p.counts["replans"] == 1
     # the cost to the goal is the shortest path round the known wall, exactly
     dist = dijkstra_from_goal(p, (-40, 40))
-    assert p.rhs[(0, 0)] == dist[(0, 0)]
-    assert p.rhs[(0, 0)] > 10 * AXIS + 1
+    assert p.rhs[V(0, 0)] == dist[V(0, 0)]
+    assert p.rhs[V(0, 0)] > 10 * AXIS + 1
     # the first move is diagonal (the wall is passed above or below; ties: lowest direction)
     assert action.target == pytest.approx((0.1, 0.1))
     # the next observation, after the move, still sees the wall: no new cell, no replan
@@ -266,7 +271,7 @@ def test_a_wall_seen_ahead_is_marked_and_the_plan_goes_round_it():
     before = p.counts["replans"]
     action2 = p.act(obs2)
     assert p.counts["replans"] == before
-    assert p.rhs[(1, 1)] == dist[(1, 1)]
+    assert p.rhs[V(1, 1)] == dist[V(1, 1)]
     assert action2.target == pytest.approx((0.2, 0.2))
 
 
@@ -280,9 +285,9 @@ def test_a_move_whose_ray_reads_short_cuts_the_edge_and_the_robot_chooses_again(
     action = p.act(obs)
     assert p.blocked == set()
     assert p.counts["edges_cut"] == 1
-    assert ((0, 0), (1, 0)) in p.cut and ((1, 0), (0, 0)) in p.cut
+    assert p.cut[V(0, 0)] == 1 << 0 and p.cut[V(1, 0)] == 1 << 4     # east, and back west
     assert p.counts["replans"] == 2                       # the first search, then the replan
-    assert p.rhs[(0, 0)] == dijkstra_from_goal(p, (-40, 40))[(0, 0)]
+    assert p.rhs[V(0, 0)] == dijkstra_from_goal(p, (-40, 40))[V(0, 0)]
     assert action.target == pytest.approx((0.1, 0.1))     # NE and SE tie; NE is direction 1
     # the diagonal rays read short too: each refusal cuts one more edge
     p.reset((0.0, 0.0), goal)
@@ -301,7 +306,7 @@ def test_a_hit_on_a_cell_vertex_marks_nothing_and_a_hit_on_a_face_marks_the_cell
     assert p.scan(obs) == []
     assert p.counts["vertex_hits_ignored"] == 1
     obs = observe(p, (0.0, 0.0), goal, extra={0: 0.5})               # the face x = 0.5
-    assert p.scan(obs) == [(1, 0)]
+    assert p.scan(obs) == [V(1, 0)]
 
 
 def test_the_robot_steps_onto_an_off_grid_goal_from_its_cell_only_along_a_free_goal_ray():
@@ -317,7 +322,7 @@ def test_the_robot_steps_onto_an_off_grid_goal_from_its_cell_only_along_a_free_g
     obs = Observation(obs.position, obs.goal, obs.angles, obs.ranges, obs.max_range,
                       0.01, 0.0, 1)
     action = p.act(obs)
-    assert (3, 0) in p.goal_cut and p.counts["goal_edges_cut"] == 1
+    assert V(3, 0) in p.goal_cut and p.counts["goal_edges_cut"] == 1
     assert action.target != goal and math.hypot(action.target[0] - goal[0],
                                                 action.target[1] - goal[1]) < 0.15
 
@@ -336,8 +341,8 @@ def test_every_replan_gives_the_exact_goal_distance_of_the_memory(seed, batches,
     p = DStarLite(step=0.2, sensor_range=1.0)
     gi, gj = (int(v) for v in rng.integers(lo + 2, hi - 1, 2))
     p.reset((0.0, 0.0), (0.1 * (gi + fx), 0.1 * (gj + fy)))
-    p.visited.add((0, 0))
-    ring = [(i, j) for i in range(lo - 1, hi + 2) for j in range(lo - 1, hi + 2)
+    p.visited.add(V(0, 0))
+    ring = [V(i, j) for i in range(lo - 1, hi + 2) for j in range(lo - 1, hi + 2)
             if not (lo <= i <= hi and lo <= j <= hi)]
     p.learn(cells=ring)                                  # a wall round the window
     for _ in range(batches):
@@ -350,14 +355,13 @@ def test_every_replan_gives_the_exact_goal_distance_of_the_memory(seed, batches,
             if p.s_start in p.goal_cells and p.goal_cells[p.s_start] == p.rhs[p.s_start]:
                 break
             k = p.choose()
-            t = (p.s_start[0] + (1, 1, 0, -1, -1, -1, 0, 1)[k],
-                 p.s_start[1] + (0, 1, 1, 1, 0, -1, -1, -1)[k])
+            t = p.s_start + DN[k]
             assert p.cost(p.s_start, t) + p.g[t] == dist[p.s_start]
             p.s_start = t
             p.visited.add(t)
             dist = dijkstra_from_goal(p, (lo, hi))
         picks = rng.integers(lo, hi + 1, (int(rng.integers(1, 12)), 2))
-        cells = {(int(i), int(j)) for i, j in picks}
+        cells = {V(int(i), int(j)) for i, j in picks}
         cells -= p.visited | p.blocked
         if cells:
             p.learn(cells=sorted(cells))
@@ -389,8 +393,8 @@ def test_on_random_grids_dstar_lite_is_exact_and_moves_only_along_free_rays(seed
     if best.reachable:
         assert r.path_length >= best.length - 1e-9
     # every cell it believes blocked is blocked: it never marks a free map cell
-    for i, j in p.blocked:
-        c = scen.grid.cell_of(p.centre((i, j)))
+    for b in p.blocked:
+        c = scen.grid.cell_of(p.centre(b))
         rows, cols = scen.grid.shape
         assert not (0 <= c[0] < cols and 0 <= c[1] < rows) or scen.grid.blocked[c[1], c[0]]
 
@@ -479,6 +483,25 @@ def test_a_cut_edge_widens_the_search_box_so_a_door_on_its_ring_stays_open():
     assert r.status is nspmr.Status.REACHED, r.message
     assert p.counts["edges_cut"] >= 1
     i0, j0, i1, j1 = p.box
-    for u, _ in p.cut:                     # every cut edge lies strictly inside the box
-        assert i0 < u[0] < i1 and j0 < u[1] < j1
+    for u in p.cut:                        # every cut edge lies strictly inside the box
+        ui, uj = ij(u)
+        assert i0 < ui < i1 and j0 < uj < j1
     assert_collision_free(scen, r)
+
+
+@settings(max_examples=30)
+@given(st.integers(0, 10_000))
+def test_succ_lists_exactly_the_finite_costs_of_cost(seed):
+    """succ(u), the search's fast view of the graph, agrees with the one-edge cost(u, v)."""
+    rng = np.random.default_rng(seed)
+    p = DStarLite(step=0.2, sensor_range=1.0)
+    p.reset((0.0, 0.0), (0.1 * int(rng.integers(-4, 5)) + 0.03, 0.1 * int(rng.integers(-4, 5))))
+    cells = {V(int(i), int(j)) for i, j in rng.integers(-5, 6, (int(rng.integers(0, 20)), 2))}
+    p.learn(cells=sorted(cells - {V(0, 0)}))
+    for _ in range(int(rng.integers(0, 4))):
+        u = V(*(int(v) for v in rng.integers(-4, 5, 2)))
+        k = int(rng.integers(0, 8))
+        p.learn(edges=[(u, u + DN[k])])
+    for u in [GOAL, *(V(i, j) for i in range(-8, 9) for j in range(-8, 9))]:
+        want = [(v, p.cost(u, v)) for v in p.neighbours(u) if p.cost(u, v) != INF]
+        assert p.succ(u) == want, ij(u) if u != GOAL else u

@@ -41,10 +41,9 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from nspmr.core.observation import Observation, Point, SensorConfig
+from ._lattice import DI, DJ
 from .base import Planner
 
-DI = (1, 1, 0, -1, -1, -1, 0, 1)
-DJ = (0, 1, 1, 1, 0, -1, -1, -1)
 _NX = np.array(DI, dtype=float)
 _NY = np.array(DJ, dtype=float)
 

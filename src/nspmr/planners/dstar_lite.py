@@ -23,9 +23,21 @@ one-step lookahead rhs(s) = min over s' in Succ(s) of c(s, s') + g(s')
   h(s_last, s_start) to k_m, set s_last = s_start, update the rhs of the tail
   of each changed edge, and call compute_shortest_path again.
 
-The priority queue U is a binary heap with lazy deletion: ``self.open`` maps
-each vertex of U to its current key, and heap entries whose key is not the
-current one are stale and skipped when they reach the top.
+The procedures of Fig. 4 are the shared search core's
+(:mod:`nspmr.planners._search`: g, rhs, U as a heap with lazy deletion, k_m);
+this module describes the graph (``succ``, ``h``), scans the rays for changed
+edge costs and runs the main loop.
+
+Data layout (0.2; the trajectories are 0.1's, step for step).  A cell (i, j)
+is one int, its *id* ``(i + OFF) * W + (j + OFF)`` (``vertex``/``ij``), so that
+neighbours are an addition away and g, rhs, U and the sets of blocked and
+visited cells hash ints, not tuples; the goal vertex is ``GOAL`` = -1.  The cut
+edges are a bit mask of directions per cell.  ``succ(u)`` lists u's finite
+edges at once (8 set look-ups for the 8 neighbours, the diagonals' side cells
+read from them), where 0.1 called ``cost(u, v)`` once per neighbour; ``cost``
+stays as the one-edge definition that ``learn`` and ``choose`` use, and a test
+checks that the two agree.  Ids order like (i, j) tuples, so every sorted
+list, and with it every tie in U, is in 0.1's order.
 
 What makes it ours (the source assumes a grid robot that sees its 8
 neighbours; ours has range rays only):
@@ -114,39 +126,44 @@ neighbours; ours has range rays only):
 
 from __future__ import annotations
 
-import heapq
-import itertools
 import math
 from dataclasses import dataclass
 
 import numpy as np
 
 from nspmr.core.observation import Observation, Point, SensorConfig
+from ._lattice import AXIS, DI, DIAG, DJ, LENGTH, SQRT2, octile_cost
+from ._search import INF, IncrementalSearch
 from .base import Action, Planner
 
-INF = math.inf
-SQRT2 = math.sqrt(2.0)
-# direction k: cell offset (DI[k], DJ[k]) along ray angle k * 45 deg
-DI = (1, 1, 0, -1, -1, -1, 0, 1)
-DJ = (0, 1, 1, 1, 0, -1, -1, -1)
-LENGTH = tuple(SQRT2 if k % 2 else 1.0 for k in range(8))   # in cells
-# edge costs are exact integers, in millionths of a cell (see the module docstring)
-AXIS = 1_000_000
-DIAG = 1_414_214
-GOAL = "s_goal"      # the goal vertex: the goal point itself, not a cell
+__all__ = ["DStarLite", "AXIS", "DIAG", "GOAL", "INF", "vertex", "ij"]
+
+GOAL = -1            # the goal vertex: the goal point itself, not a cell
 _NUDGE = 1e-6        # cells: a hit point is pushed this far along its ray
 _VERTEX_TOL = 1e-6   # cells: a hit this near a cell vertex marks nothing
 _EPS = 1e-9          # metres, for ray readings and distances
 
+# cell ids: (i + OFF) * W + (j + OFF), for |i|, |j| < OFF
+W = 1 << 32
+OFF = 1 << 31
+DN = tuple(DI[k] * W + DJ[k] for k in range(8))     # id offset of direction k
+DIR_OF = {DN[k]: k for k in range(8)}
+_FULL = 0xFF
 
-def octile(dx: float, dy: float) -> float:
-    """The octile distance of a displacement, in the integer cost unit (1 cell = AXIS)."""
-    dx, dy = abs(dx), abs(dy)
-    return AXIS * (max(dx, dy) - min(dx, dy)) + DIAG * min(dx, dy)
+
+def vertex(i: int, j: int) -> int:
+    """The id of cell (i, j)."""
+    return (i + OFF) * W + (j + OFF)
+
+
+def ij(s: int) -> tuple[int, int]:
+    """The cell (i, j) of an id."""
+    a, b = divmod(s, W)
+    return a - OFF, b - OFF
 
 
 @dataclass
-class DStarLite(Planner):
+class DStarLite(IncrementalSearch, Planner):
     """D* Lite on a grid built from the robot's own range readings; see the module docstring."""
 
     name = "dstar-lite"
@@ -182,29 +199,28 @@ class DStarLite(Planner):
                         (self.goal[1] - self.origin[1]) / self.size)
         gx, gy = self.goal_xy
         # the cells linked to s_goal, with the octile cost of their last edge
-        self.goal_cells: dict[tuple[int, int], float] = {}
+        self.goal_cells: dict[int, int] = {}
         for i in range(math.floor(gx) - 1, math.ceil(gx) + 2):
             for j in range(math.floor(gy) - 1, math.ceil(gy) + 2):
                 if math.hypot(i - gx, j - gy) <= SQRT2 + _EPS:
-                    self.goal_cells[(i, j)] = max(1, round(octile(i - gx, j - gy)))
-        self.blocked: set[tuple[int, int]] = set()     # cells known blocked
+                    self.goal_cells[vertex(i, j)] = max(1, round(octile_cost(i - gx, j - gy)))
+        self.blocked: set[int] = set()                 # cells known blocked
         # the graph's vertices: the cells of the box round the start, the goal cells and
         # every blocked cell, widened by one cell (see the module docstring)
-        cells = [(0, 0), *self.goal_cells]
+        cells = [(0, 0), *map(ij, self.goal_cells)]
         self.core = (min(c[0] for c in cells), min(c[1] for c in cells),
                      max(c[0] for c in cells), max(c[1] for c in cells))
         self.box = (self.core[0] - 1, self.core[1] - 1, self.core[2] + 1, self.core[3] + 1)
-        self.visited: set[tuple[int, int]] = set()     # cells the robot has stood in
-        self.cut: set[tuple] = set()                   # directed edges found blocked by a ray
-        self.goal_cut: set[tuple[int, int]] = set()    # goal cells whose goal ray is blocked
+        self.visited: set[int] = set()                 # cells the robot has stood in
+        self.cut: dict[int, int] = {}                  # cell -> bit mask of its cut directions
+        self.goal_cut: set[int] = set()                # goal cells whose goal ray is blocked
         self._cos: np.ndarray | None = None
         self._sin: np.ndarray | None = None
-        self.counts = {"replans": 0, "cells_expanded": 0, "key_updates": 0, "moves": 0,
-                       "edges_cut": 0, "goal_edges_cut": 0, "vertex_hits_ignored": 0}
-        self.s_start: tuple[int, int] = (0, 0)
-        self.s_last: tuple[int, int] = (0, 0)
+        self.s_start = vertex(0, 0)
         self.started = False
-        self.initialize()
+        self.initialize(GOAL)
+        self.counts.update({"moves": 0, "edges_cut": 0, "goal_edges_cut": 0,
+                            "vertex_hits_ignored": 0})
 
     def stats(self) -> dict:
         cost = self.rhs.get(self.s_start, INF)
@@ -213,21 +229,20 @@ class DStarLite(Planner):
                 # rhs(s_start) in metres when the run stopped; None when infinite (JSON-safe)
                 "goal_cost_m": None if cost == INF else cost / AXIS * self.size}
 
-    def centre(self, s: tuple[int, int]) -> Point:
+    def centre(self, s: int) -> Point:
         """World position of a cell's centre (always from the start: no drift)."""
-        return (self.origin[0] + self.size * s[0], self.origin[1] + self.size * s[1])
+        i, j = ij(s)
+        return (self.origin[0] + self.size * i, self.origin[1] + self.size * j)
 
-    def cell_of(self, p: Point) -> tuple[int, int]:
-        return (math.floor((p[0] - self.origin[0]) / self.size + 0.5),
-                math.floor((p[1] - self.origin[1]) / self.size + 0.5))
+    def cell_of(self, p: Point) -> int:
+        return vertex(math.floor((p[0] - self.origin[0]) / self.size + 0.5),
+                      math.floor((p[1] - self.origin[1]) / self.size + 0.5))
 
     def neighbours(self, s) -> list:
-        """Succ(s) = Pred(s): the graph is undirected."""
+        """The neighbours of s, finite edge or not, in direction order (then s_goal)."""
         if s == GOAL:
             return list(self.goal_cells)
-        i, j = s
-        out = [(i + 1, j), (i + 1, j + 1), (i, j + 1), (i - 1, j + 1),
-               (i - 1, j), (i - 1, j - 1), (i, j - 1), (i + 1, j - 1)]
+        out = [s + d for d in DN]
         if s in self.goal_cells:
             out.append(GOAL)
         return out
@@ -241,22 +256,74 @@ class DStarLite(Planner):
         if u == GOAL:
             return self.cost(v, u)
         i0, j0, i1, j1 = self.box
-        if not (i0 <= u[0] <= i1 and j0 <= u[1] <= j1 and i0 <= v[0] <= i1 and j0 <= v[1] <= j1):
+        ui, uj = divmod(u, W)                           # ij(u) and ij(v), inlined
+        vi, vj = divmod(v, W)
+        ui, uj, vi, vj = ui - OFF, uj - OFF, vi - OFF, vj - OFF
+        if not (i0 <= ui <= i1 and j0 <= uj <= j1 and i0 <= vi <= i1 and j0 <= vj <= j1):
             return INF                                  # not a vertex (outside the box)
         blocked = self.blocked
         if u in blocked or v in blocked:
             return INF
-        di, dj = v[0] - u[0], v[1] - u[1]
-        if di and dj:
+        k = DIR_OF[v - u]
+        if k % 2:
             # no corner cutting: a diagonal move needs both side cells free
-            if (u[0] + di, u[1]) in blocked or (u[0], u[1] + dj) in blocked:
+            if u + DN[k - 1] in blocked or u + DN[(k + 1) % 8] in blocked:
                 return INF
-            length = DIAG
-        else:
-            length = AXIS
-        if (u, v) in self.cut:
+        if self.cut.get(u, 0) >> k & 1:
             return INF
-        return length
+        return DIAG if k % 2 else AXIS
+
+    def succ(self, u) -> list:
+        """Succ(u) = Pred(u): the (s', c(u, s')) of u's finite edges, in neighbours' order.
+
+        The same costs as :meth:`cost`, all 8 at once: one set look-up per neighbour, the
+        side cells of a diagonal read from the two axis neighbours beside it.
+        """
+        if u == GOAL:
+            blocked, cut = self.blocked, self.goal_cut
+            return [(c, w) for c, w in self.goal_cells.items()
+                    if c not in blocked and c not in cut]
+        blocked = self.blocked
+        if u in blocked:
+            return []
+        i0, j0, i1, j1 = self.box
+        i, j = divmod(u, W)
+        i, j = i - OFF, j - OFF
+        if not (i0 <= i <= i1 and j0 <= j <= j1):
+            return []                                   # not a vertex (outside the box)
+        n0, n1, n2, n3 = u + DN[0], u + DN[1], u + DN[2], u + DN[3]
+        n4, n5, n6, n7 = u + DN[4], u + DN[5], u + DN[6], u + DN[7]
+        # which neighbours are vertices (inside the box) and not blocked
+        f0 = i < i1 and n0 not in blocked
+        f2 = j < j1 and n2 not in blocked
+        f4 = i > i0 and n4 not in blocked
+        f6 = j > j0 and n6 not in blocked
+        f1 = i < i1 and j < j1 and n1 not in blocked and f0 and f2
+        f3 = i > i0 and j < j1 and n3 not in blocked and f2 and f4
+        f5 = i > i0 and j > j0 and n5 not in blocked and f4 and f6
+        f7 = i < i1 and j > j0 and n7 not in blocked and f6 and f0
+        cut = self.cut.get(u, 0)
+        out = []
+        if f0 and not cut & 1:
+            out.append((n0, AXIS))
+        if f1 and not cut & 2:
+            out.append((n1, DIAG))
+        if f2 and not cut & 4:
+            out.append((n2, AXIS))
+        if f3 and not cut & 8:
+            out.append((n3, DIAG))
+        if f4 and not cut & 16:
+            out.append((n4, AXIS))
+        if f5 and not cut & 32:
+            out.append((n5, DIAG))
+        if f6 and not cut & 64:
+            out.append((n6, AXIS))
+        if f7 and not cut & 128:
+            out.append((n7, DIAG))
+        w = self.goal_cells.get(u)
+        if w is not None and u not in self.goal_cut:
+            out.append((GOAL, w))
+        return out
 
     def h(self, a, b) -> int:
         """The heuristic: octile distance between two cells; via the goal cells to s_goal."""
@@ -266,107 +333,29 @@ class DStarLite(Planner):
             if a == GOAL:
                 return 0
             return min(self.h(a, c) + w for c, w in self.goal_cells.items())
-        dx, dy = abs(a[0] - b[0]), abs(a[1] - b[1])
+        ai, aj = divmod(a, W)
+        bi, bj = divmod(b, W)
+        dx, dy = abs(ai - bi), abs(aj - bj)
         if dx < dy:
             dx, dy = dy, dx
         return AXIS * (dx - dy) + DIAG * dy
 
-    # ------------------------------------------------------------ Fig. 4, procedures
-
-    def calculate_key(self, s) -> tuple[float, float]:
-        m = min(self.g.get(s, INF), self.rhs.get(s, INF))
-        return (m + self.h(self.s_start, s) + self.k_m, m)
-
-    def initialize(self) -> None:
-        self.open: dict = {}                 # U: vertex -> its current key
-        self.heap: list = []                 # (k1, k2, tie, vertex), lazily deleted
-        self._tie = itertools.count()
-        self.k_m = 0
-        self.g: dict = {}
-        self.rhs: dict = {GOAL: 0}
-        self.u_insert(GOAL, (self.h(self.s_start, GOAL), 0))
-
-    # the priority queue U: insert and update are one operation on a lazy heap
-    def u_insert(self, s, key: tuple[float, float]) -> None:
-        self.open[s] = key
-        heapq.heappush(self.heap, (key[0], key[1], next(self._tie), s))
-        if len(self.heap) > 4 * len(self.open) + 1024:
-            # drop the stale entries once they outnumber the live ones
-            self.heap = [(k[0], k[1], next(self._tie), v) for v, k in self.open.items()]
-            heapq.heapify(self.heap)
-
-    def u_remove(self, s) -> None:
-        del self.open[s]
-
-    def u_top(self):
-        """(vertex, key) of U's smallest key; (None, [inf; inf]) when U is empty."""
-        heap, live = self.heap, self.open
-        while heap:
-            k1, k2, _, s = heap[0]
-            key = live.get(s)
-            if key is not None and key[0] == k1 and key[1] == k2:
-                return s, (k1, k2)
-            heapq.heappop(heap)
-        return None, (INF, INF)
-
-    def update_vertex(self, u) -> None:
-        # called only where g(u) or rhs(u) changed (module docstring)
-        g_u, rhs_u = self.g.get(u, INF), self.rhs.get(u, INF)
-        if g_u != rhs_u:
-            key = self.calculate_key(u)
-            if self.open.get(u) != key:
-                self.u_insert(u, key)                   # U.Update or U.Insert
-        elif u in self.open:
-            self.u_remove(u)
-
-    def min_successor(self, s) -> float:
-        """min over s' in Succ(s) of c(s, s') + g(s')."""
-        g = self.g
-        return min(self.cost(s, t) + g.get(t, INF) for t in self.neighbours(s))
-
-    def compute_shortest_path(self) -> None:
-        self.counts["replans"] += 1
-        g, rhs = self.g, self.rhs
-        start = self.s_start
-        while True:
-            u, k_old = self.u_top()
-            if not (k_old < self.calculate_key(start)
-                    or rhs.get(start, INF) > g.get(start, INF)):
-                break
-            if u is None:
-                break                                   # U is empty: nothing left to expand
-            k_new = self.calculate_key(u)
-            if k_old < k_new:
-                self.u_insert(u, k_new)                 # the key was stale (k_m grew)
-                self.counts["key_updates"] += 1
-            elif g.get(u, INF) > rhs.get(u, INF):
-                # over-consistent: u's goal distance is now known
-                g[u] = rhs[u]
-                self.u_remove(u)
-                self.counts["cells_expanded"] += 1
-                for s in self.neighbours(u):
-                    if s != GOAL:
-                        via = self.cost(s, u) + g[u]
-                        if via < rhs.get(s, INF):
-                            rhs[s] = via
-                            self.update_vertex(s)
-            else:
-                # under-consistent: u's goal distance went up; re-derive what leant on it
-                g_old = g.get(u, INF)
-                g[u] = INF
-                self.counts["cells_expanded"] += 1
-                for s in self.neighbours(u):
-                    rhs_s = rhs.get(s, INF)
-                    # (an infinite rhs(s) cannot have leant on u: skipped)
-                    if s != GOAL and rhs_s != INF and rhs_s == self.cost(s, u) + g_old:
-                        rhs[s] = self.min_successor(s)
-                        self.update_vertex(s)
-                # s = u itself: rhs(u) does not depend on g(u) (no self-loops)
-                self.update_vertex(u)
+    def calculate_key(self, s) -> tuple:
+        # the core's calculate_key with h(s_start, s) inlined for cells (the hot path)
+        g, rhs = self.g.get(s, INF), self.rhs.get(s, INF)
+        m = g if g < rhs else rhs
+        if s == GOAL:
+            return (m + self.h(self.s_start, s) + self.k_m, m)
+        ai, aj = divmod(self.s_start, W)
+        bi, bj = divmod(s, W)
+        dx, dy = abs(ai - bi), abs(aj - bj)
+        if dx < dy:
+            dx, dy = dy, dx
+        return (m + (AXIS * (dx - dy) + DIAG * dy) + self.k_m, m)
 
     # ------------------------------------------------------------ Fig. 4, main loop
 
-    def scan(self, obs: Observation) -> list[tuple[int, int]]:
+    def scan(self, obs: Observation) -> list[int]:
         """The cells this observation newly shows blocked (the scan for changed edge costs)."""
         hit = obs.ranges < obs.max_range
         if not hit.any():
@@ -385,32 +374,28 @@ class DStarLite(Planner):
         keep = ~on_vertex
         ci = np.floor(fx[keep] + _NUDGE * c[keep]).astype(np.int64)
         cj = np.floor(fy[keep] + _NUDGE * s[keep]).astype(np.int64)
-        new = []
-        for cellij in set(zip(ci.tolist(), cj.tolist())):
-            if cellij not in self.blocked and cellij not in self.visited:
-                new.append(cellij)
-        new.sort()
+        ids = {vertex(i, j) for i, j in zip(ci.tolist(), cj.tolist())}   # (Python ints)
+        new = [b for b in ids if b not in self.blocked and b not in self.visited]
+        new.sort()                                      # ids sort like (i, j)
         return new
 
     def learn(self, cells=(), edges=(), goal_edge=None) -> None:
         """Edge costs changed: blocked cells, cut edges, a cut goal edge; then replan."""
-        # k_m = k_m + h(s_last, s_start); s_last = s_start
-        self.k_m += self.h(self.s_last, self.s_start)
-        self.s_last = self.s_start
+        self.move_start()                               # k_m += h(s_last, s_start)
         # every directed edge whose cost may change, with its old cost c_old
         old: dict[tuple, float] = {}
+        cost = self.cost
 
         def consider(u, v):
             if (u, v) not in old:
-                old[(u, v)] = self.cost(u, v)
-                old[(v, u)] = self.cost(v, u)
+                old[(u, v)] = cost(u, v)
+                old[(v, u)] = cost(v, u)
 
         for b in cells:
-            i, j = b
             for t in self.neighbours(b):
                 consider(b, t)
             # the diagonal edges that pass b's corners (b is one of their side cells)
-            e, n, w, s = (i + 1, j), (i, j + 1), (i - 1, j), (i, j - 1)
+            e, n, w, s = b + DN[0], b + DN[2], b + DN[4], b + DN[6]
             for p, q in ((e, n), (n, w), (w, s), (s, e)):
                 consider(p, q)
         for u, v in edges:
@@ -421,7 +406,7 @@ class DStarLite(Planner):
         # (and with both cells of every cut edge: a cut edge on the ring would
         # break the ring's freedom that the box rests on)
         box = self.box
-        grow = [*cells, *(c for edge in edges for c in edge)]
+        grow = [ij(c) for c in (*cells, *(c for edge in edges for c in edge))]
         if grow:
             core = (min(self.core[0], *(c[0] for c in grow)),
                     min(self.core[1], *(c[1] for c in grow)),
@@ -430,59 +415,52 @@ class DStarLite(Planner):
             box = (core[0] - 1, core[1] - 1, core[2] + 1, core[3] + 1)
             for n in self.entering(self.box, box):
                 for t in self.neighbours(n):
-                    consider(n, t)
+                    if (n, t) not in old:
+                        # n was no vertex: both its edge costs were infinite
+                        old[(n, t)] = old[(t, n)] = INF
             self.core = core
         # update the edge costs
         self.box = box
         self.blocked.update(cells)
         for u, v in edges:
-            self.cut.add((u, v))
-            self.cut.add((v, u))
+            self.cut[u] = self.cut.get(u, 0) | 1 << DIR_OF[v - u]
+            self.cut[v] = self.cut.get(v, 0) | 1 << DIR_OF[u - v]
             self.counts["edges_cut"] += 1
         if goal_edge is not None:
             self.goal_cut.add(goal_edge)
             self.counts["goal_edges_cut"] += 1
-        g, rhs = self.g, self.rhs
+        g = self.g
         for (u, v), c_old in old.items():
-            c_new = self.cost(u, v)
-            if c_new == c_old or u == GOAL:
-                continue                                # rhs(s_goal) stays 0
-            rhs_u = rhs.get(u, INF)
-            if c_old > c_new:
-                # a decreased cost (a cell entered the box): rhs(u) = min(rhs(u), c + g(v))
-                if c_new + g.get(v, INF) < rhs_u:
-                    rhs[u] = c_new + g.get(v, INF)
-                    self.update_vertex(u)
-            elif rhs_u != INF and rhs_u == c_old + g.get(v, INF):
-                # an increased cost that rhs(u) leant on: recompute rhs(u) from u's
-                # successors (an infinite rhs(u) cannot change by an increase: skipped)
-                rhs[u] = self.min_successor(u)
-                self.update_vertex(u)
+            if c_old == INF and g.get(v, INF) == INF:
+                continue        # c(u, v) cannot drop below inf, nor lower rhs(u): no change
+            self.update_edge(u, v, c_old, cost(u, v))
         self.compute_shortest_path()
 
     @staticmethod
-    def entering(old, new):
+    def entering(old, new) -> list[int]:
         """The cells of box ``new`` that are not in box ``old`` (boxes: i0, j0, i1, j1)."""
         out = []
         for j in range(new[1], new[3] + 1):
             if old[1] <= j <= old[3]:
-                out.extend((i, j) for i in range(new[0], old[0]))
-                out.extend((i, j) for i in range(old[2] + 1, new[2] + 1))
+                out.extend(vertex(i, j) for i in range(new[0], old[0]))
+                out.extend(vertex(i, j) for i in range(old[2] + 1, new[2] + 1))
             else:
-                out.extend((i, j) for i in range(new[0], new[2] + 1))
+                out.extend(vertex(i, j) for i in range(new[0], new[2] + 1))
         return out
 
     def choose(self) -> int:
         """s_start = argmin over s' in Succ(s_start) of c(s_start, s') + g(s'): a direction."""
         here = self.s_start
         g = self.g
+        gx, gy = self.goal_xy
         best, best_value, best_d = -1, INF, INF
         for k in range(8):
-            t = (here[0] + DI[k], here[1] + DJ[k])
+            t = here + DN[k]
             value = self.cost(here, t) + g.get(t, INF)
             if value == INF:
                 continue
-            d = math.hypot(t[0] - self.goal_xy[0], t[1] - self.goal_xy[1])
+            ti, tj = ij(t)
+            d = math.hypot(ti - gx, tj - gy)
             if value < best_value or (value == best_value and d < best_d - _EPS):
                 best, best_value, best_d = k, value, d
         return best
@@ -512,7 +490,7 @@ class DStarLite(Planner):
             k = self.choose()
             if k < 0:
                 return Action.give_up("internal error: rhs(s_start) is finite but no successor is")
-            t = (here[0] + DI[k], here[1] + DJ[k])
+            t = here + DN[k]
             if float(obs.ranges[k * every]) > LENGTH[k] * self.size + _EPS:
                 self.counts["moves"] += 1
                 return Action.move_to(self.centre(t))

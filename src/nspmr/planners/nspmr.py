@@ -64,12 +64,9 @@ import math
 from dataclasses import dataclass
 
 from nspmr.core.observation import Observation, Point, SensorConfig
+from ._lattice import ANGLES, DI, DJ  # direction k: offset (DI[k], DJ[k]) at k * 45 deg
 from .base import Action, Planner
 
-# direction k: lattice offset (DI[k], DJ[k]) at angle k * 45 deg
-DI = (1, 1, 0, -1, -1, -1, 0, 1)
-DJ = (0, 1, 1, 1, 0, -1, -1, -1)
-ANGLES = tuple(k * math.pi / 4 for k in range(8))
 _EPS = 1e-9
 _TWO_PI = 2.0 * math.pi
 

@@ -100,8 +100,9 @@ import numpy as np
 
 from nspmr.core.observation import Observation, Point, SensorConfig
 from .base import Action
-from .boundary import (DI, DJ, BoundaryFollower, dense_ring, distance, free_clearance,
-                       free_travel, segment_intersection)
+from ._lattice import DI, DJ
+from .boundary import (BoundaryFollower, dense_ring, distance, free_clearance, free_travel,
+                       segment_intersection)
 from .bug2 import Bug2
 
 FREE, BLOCKED, UNKNOWN = 1, 0, -1

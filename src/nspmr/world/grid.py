@@ -17,9 +17,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from nspmr.core.observation import Point
 from nspmr.world import _grid_kernels as gk
-
-Point = tuple[float, float]
 
 
 @dataclass(frozen=True, eq=False)

@@ -28,9 +28,8 @@ from typing import Protocol, Sequence
 
 import numpy as np
 
+from nspmr.core.observation import Point
 from nspmr.world import _kernels
-
-Point = tuple[float, float]
 Polygon = Sequence[Point]
 Bounds = tuple[Point, Point]
 
