@@ -119,6 +119,7 @@ class Memory:
                     new_edges.append(e)
                     self._grow_box(n + nf * DN[k], n + (nf + 1) * DN[k])
                 blocked[e] = now
+                self.corners.discard(e)           # a ray touched it: a fact, not a guess
                 # the cell it falls in: the lattice point just beyond it on the ray, unless
                 # a diagonal ray meets the obstacle at the crossing of two diagonals, where
                 # any of three points beyond may be the one touched

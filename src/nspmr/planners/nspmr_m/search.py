@@ -1,31 +1,36 @@
-"""D* Lite over nspmr-m's memory (interim: replaced by the shared core ``planners/_search.py``).
+"""nspmr-m's graph for the shared D* Lite core (:mod:`nspmr.planners._search`).
+
+The search runs backwards from the goal over NSPMR's 8-connected lattice in a
+box [bi0, bi1] x [bj0, bj1], with the freespace assumption.  What this module
+adds to the core is the graph only (``succ`` and ``h``):
+
+* an edge costs its length (exact integers, micro lattice units), infinity
+  where the memory holds it blocked (``mask``), and ``penalty`` more for each
+  of its ends that is a suspect point.  Decision: the penalty is charged at
+  both ends, not on entering only, because the core needs symmetric costs
+  (Succ = Pred); a path through one suspect point pays it twice, which keeps
+  the ranking "fewer suspect points first";
+* vertices are local ints li * H + lj; a frame of one node all round, never
+  entered, keeps every neighbour inside;
+* the goal is a virtual vertex ``GOAL`` linked, at the Euclidean distance,
+  to the lattice points within one diagonal step of it (NSPMR's last step);
+* h is the octile distance between lattice points (Euclidean to the goal's
+  own point): consistent, and never above a path's cost.
 
 See :mod:`nspmr.planners.nspmr_m` for the design.
 """
 
 from __future__ import annotations
 
-import heapq
 import math
 
-from .memory import AXIS, COST, DI, DIAG, DJ, DN, INF, OPEN_DIRS, Memory, ij_of, node_of, octile_cost
+from .._lattice import AXIS, COST, DI, DJ, octile_cost
+from .._search import INF, IncrementalSearch
+from .memory import DN, OPEN_DIRS, Memory, ij_of, node_of
 
-class Search:
-    """D* Lite (Koenig & Likhachev 2002, the optimised version of their Fig. 4) on a box.
 
-    It searches backwards from the goal over the 8-connected lattice of the
-    box [bi0, bi1] x [bj0, bj1] with the freespace assumption: a move costs
-    its length, infinity along an edge the memory holds blocked, and
-    ``penalty`` more into a suspect point.  Costs are exact integers (micro
-    lattice units), so that keys tie exactly where they should: with floats,
-    round-off in the key comparisons loses repairs.  Nodes are local indices
-    (li * H + lj); a frame of one node all round, never entered, keeps every
-    neighbour index inside.  g, rhs and the penalties are dicts (a missing
-    node is at infinity, or unpenalised), so that a large box costs nothing
-    until the search reaches it.  The goal is a virtual node ``GOAL`` linked,
-    at the Euclidean distance, to the lattice points within one diagonal step
-    of it (NSPMR's last step).
-    """
+class Search(IncrementalSearch):
+    """D* Lite (the shared core) over the memory, on a box; see the module docstring."""
 
     def __init__(self, memory: Memory, box: tuple[int, int, int, int],
                  links: dict[int, float], goal_ij: tuple[float, float], start: int,
@@ -37,8 +42,6 @@ class Search:
         self.W = W = bi1 - bi0 + 3
         self.GOAL = W * H
         self.DL = tuple(DI[k] * H + DJ[k] for k in range(8))
-        self.g: dict[int, float] = {}
-        self.rhs: dict[int, float] = {}
         self.penalty = penalty
         self.pen: dict[int, int] = {}
         # bit k of mask[u]: the edge from u along direction k is blocked (or leaves the box)
@@ -66,15 +69,11 @@ class Search:
             if loc is not None:
                 self.links[loc] = c if c == INF else math.ceil(AXIS * c)
         self.goal_ij = goal_ij
-        self.heap: list = []
-        self.open: dict[int, tuple] = {}               # node -> its current queue entry
-        self.km = 0
-        self.expansions = 0
-        self.start = self.local(start)
-        self.si, self.sj = divmod(self.start, H)
-        self.rhs[self.GOAL] = 0
-        self.update(self.GOAL)
-        self.compute()
+        self.s_start = self.local(start)
+        self.initialize(self.GOAL)
+        self.compute_shortest_path()
+
+    # --- the lattice box -------------------------------------------------------------------
 
     def _mask_frame(self, mask: bytearray, li: int, lj: int) -> None:
         for k in range(8):
@@ -99,205 +98,128 @@ class Search:
         li, lj = divmod(loc, self.H)
         return node_of(li + self.fi, lj + self.fj)
 
+    # --- the graph for the core --------------------------------------------------------------
+
+    def succ(self, u: int) -> list:
+        """(s', c(u, s')) for the finite edges of u; the goal's are its links."""
+        pget, DL = self.pen.get, self.DL
+        if u == self.GOAL:
+            return [(s, c + pget(s, 0)) for s, c in self.links.items() if c < INF]
+        pu = pget(u, 0)
+        out = [(u + DL[k], COST[k] + pu + pget(u + DL[k], 0)) for k in OPEN_DIRS[self.mask[u]]]
+        c = self.links.get(u)
+        if c is not None and c < INF:
+            out.append((self.GOAL, c + pu))
+        return out
+
+    def h(self, a: int, b: int) -> int:
+        """Octile distance between lattice points; Euclidean (rounded down) to the goal."""
+        if a == b:
+            return 0
+        if a == self.GOAL or b == self.GOAL:
+            s = b if a == self.GOAL else a
+            li, lj = divmod(s, self.H)
+            gi, gj = self.goal_ij
+            return math.floor(AXIS * math.hypot(li + self.fi - gi, lj + self.fj - gj))
+        ai, aj = divmod(a, self.H)
+        bi, bj = divmod(b, self.H)
+        return octile_cost(ai - bi, aj - bj)
+
+    # --- the planner's view --------------------------------------------------------------------
+
+    @property
+    def start(self) -> int:
+        return self.s_start
+
+    @property
+    def expansions(self) -> int:
+        return self.counts["cells_expanded"]
+
     def cost_to_goal(self, s: int) -> float:
         """rhs(s): after compute(), the robot's distance to the goal over the memory."""
         return self.rhs.get(s, INF)
 
-    # --- D* Lite --------------------------------------------------------------------------
-
-    def h(self, s: int) -> int:
-        """Octile distance from the robot: consistent on the lattice, Euclidean to the goal."""
-        if s == self.GOAL:
-            gi, gj = self.goal_ij
-            return math.floor(AXIS * math.hypot(self.si + self.fi - gi, self.sj + self.fj - gj))
-        li, lj = divmod(s, self.H)
-        return octile_cost(li - self.si, lj - self.sj)
-
-    def key(self, s: int) -> tuple[float, float, int]:
-        """CalculateKey, as the queue entry (k1, k2, s)."""
-        m = min(self.g.get(s, INF), self.rhs.get(s, INF))
-        return (m + self.h(s) + self.km, m, s)
-
-    def update(self, s: int) -> None:
-        """UpdateVertex: s is in the queue exactly when it is inconsistent."""
-        if self.g.get(s, INF) != self.rhs.get(s, INF):
-            e = self.key(s)
-            self.open[s] = e
-            heapq.heappush(self.heap, e)
-        else:
-            self.open.pop(s, None)
-
-    def best_rhs(self, s: int) -> float:
-        """min over successors s' of c(s, s') + g(s')."""
-        gget, pget, DL = self.g.get, self.pen.get, self.DL
-        best = self.links[s] if s in self.links else INF
-        for k in OPEN_DIRS[self.mask[s]]:
-            t = s + DL[k]
-            v = COST[k] + pget(t, 0) + gget(t, INF)
-            if v < best:
-                best = v
-        return best
-
     def preds(self, u: int) -> list[tuple[int, float]]:
-        """The nodes with a move into u, and its cost."""
-        if u == self.GOAL:
-            return [(s, c) for s, c in self.links.items() if c < INF]
-        pu = self.pen.get(u, 0)
-        return [(u + self.DL[k], COST[k] + pu) for k in OPEN_DIRS[self.mask[u]]]
+        """The vertices with an edge into u, and its cost (symmetric: Succ = Pred)."""
+        return self.succ(u)
 
     def compute(self) -> None:
-        """ComputeShortestPath: until the robot's node is consistent and first in the queue.
-
-        This loop is where the time goes, so keys, UpdateVertex and Pred are
-        written out inline: h is the octile distance
-        AXIS (di + dj) + (DIAG - 2 AXIS) min(di, dj), OPEN_DIRS[mask] lists
-        the directions whose edge is not blocked, and a queue entry is the
-        tuple (k1, k2, node), current exactly when ``open`` holds that very
-        tuple (lazy deletion).
-        """
-        heap, open_, g, rhs, H = self.heap, self.open, self.g, self.rhs, self.H
-        gget, rget, pget, oget = g.get, rhs.get, self.pen.get, open_.get
-        mask, DL, links = self.mask, self.DL, self.links
-        si, sj, km, GOAL = self.si, self.sj, self.km, self.GOAL
-        hgoal = self.h(GOAL)
-        s = self.start
-        near = {0, *DL}                                  # s itself and its neighbours
-        c2 = DIAG - 2 * AXIS
-        push, pop, replace = heapq.heappush, heapq.heappop, heapq.heapreplace
-
-        def key(u: int, m: int) -> tuple[int, int, int]:
-            if u == GOAL:
-                return (m + hgoal + km, m, u)
-            li, lj = divmod(u, H)
-            di = li - si if li > si else si - li
-            dj = lj - sj if lj > sj else sj - lj
-            return (m + AXIS * (di + dj) + c2 * (di if di < dj else dj) + km, m, u)
-
-        gs, rs = gget(s, INF), rget(s, INF)
-        ks = key(s, gs if gs < rs else rs)[:2]
-        while heap:
-            top = heap[0]
-            u = top[2]
-            if oget(u) is not top:
-                pop(heap)                                # a stale entry
-                continue
-            if not (top < ks or rs > gs):                # (k1, k2, u) < (k1, k2) is strict
-                break
-            self.expansions += 1
-            gu, ru = gget(u, INF), rget(u, INF)
-            knew = key(u, gu if gu < ru else ru)
-            if top < knew:                               # k_m has grown since: re-queue
-                replace(heap, knew)
-                open_[u] = knew
-                continue
-            if gu > ru:                                  # overconsistent: settle it
-                pop(heap)
-                del open_[u]
-                g[u] = ru
-                if u == GOAL:
-                    preds = [(t, c) for t, c in links.items() if c < INF]
-                else:
-                    pu = pget(u, 0) + ru
-                    preds = [(u + DL[k], COST[k] + pu) for k in OPEN_DIRS[mask[u]]]
-                for p, v in preds:
-                    if v < rget(p, INF):
-                        rhs[p] = v
-                        gp = gget(p, INF)
-                        e = key(p, gp if gp < v else v)
-                        open_[p] = e
-                        push(heap, e)
-            else:                                        # underconsistent: raise it
-                g[u] = INF
-                if u == GOAL:
-                    preds = [(t, c) for t, c in links.items() if c < INF]
-                else:
-                    pu = pget(u, 0) + gu
-                    preds = [(u + DL[k], COST[k] + pu) for k in OPEN_DIRS[mask[u]]]
-                preds.append((u, None))
-                for p, old in preds:
-                    rp = rget(p, INF)
-                    if rp == old:                        # p's best way led through u
-                        rp = rhs[p] = self.best_rhs(p)
-                    gp = gget(p, INF)
-                    if gp != rp:
-                        e = key(p, gp if gp < rp else rp)
-                        open_[p] = e
-                        push(heap, e)
-                    else:
-                        open_.pop(p, None)
-            if u - s in near or u == GOAL:               # g(s) or rhs(s) may have moved
-                gs, rs = gget(s, INF), rget(s, INF)
-                ks = key(s, gs if gs < rs else rs)[:2]
+        self.compute_shortest_path()
 
     def advance(self, n: int) -> None:
-        """The robot is at lattice point n: k_m grows by the heuristic distance moved."""
-        self.start = self.local(n)
-        old_i, old_j = self.si, self.sj
-        self.si, self.sj = divmod(self.start, self.H)
-        self.km += octile_cost(self.si - old_i, self.sj - old_j)
+        """The robot is at lattice point n (s_start); k_m grows on the next change."""
+        self.s_start = self.local(n)
+
+    def _edge_cost(self, a: int, k: int) -> float:
+        if self.mask[a] >> k & 1:
+            return INF
+        return COST[k] + self.pen.get(a, 0) + self.pen.get(a + self.DL[k], 0)
 
     def change(self, edges: list[int], links: list[int], suspects: dict[int, bool],
                freed: list[int] = ()) -> None:
-        """The update step of D* Lite's main loop, for every edge cost that changed."""
-        g, rhs, mask, pen = self.g, self.rhs, self.mask, self.pen
-        for e in freed:                                  # cost down from infinity (it moved)
-            n, k = e >> 2, e & 3
-            a, b = self.local(n), self.local(n + DN[k])
-            if a is None or b is None or not mask[a] >> k & 1:
-                continue
-            if self._frame_edge(a, k):
-                continue                                 # the box's frame stays closed
-            mask[a] &= ~(1 << k)
-            mask[b] &= ~(1 << (k + 4))
-            for u, v in ((a, b), (b, a)):
-                c = COST[k if u == a else k + 4] + pen.get(v, 0) + g.get(v, INF)
-                if c < rhs.get(u, INF):
-                    rhs[u] = c
-                    self.update(u)
+        """Fig. 4's loop over changed edge costs (``update_edge`` of the core)."""
+        if not (edges or links or suspects or freed):
+            return
+        self.move_start()
+        mask, pen = self.mask, self.pen
+        changed: list[tuple[int, int, float, float]] = []      # (u, v, c_old, c_new)
+
+        def edge_to(a: int, k: int, c_old: float) -> None:
+            c_new = self._edge_cost(a, k)
+            if c_new != c_old:
+                b = a + self.DL[k]
+                changed.append((a, b, c_old, c_new))
+                changed.append((b, a, c_old, c_new))
+
         for e in edges:                                  # cost up to infinity
             n, k = e >> 2, e & 3
             a, b = self.local(n), self.local(n + DN[k])
             if a is None or b is None or mask[a] >> k & 1:
                 continue
+            c_old = self._edge_cost(a, k)
             mask[a] |= 1 << k
             mask[b] |= 1 << (k + 4)
-            for u, v in ((a, b), (b, a)):
-                if rhs.get(u, INF) == COST[k] + pen.get(v, 0) + g.get(v, INF):
-                    rhs[u] = self.best_rhs(u)
-                self.update(u)
+            edge_to(a, k, c_old)
+        for e in freed:                                  # cost down from infinity (it moved)
+            n, k = e >> 2, e & 3
+            a, b = self.local(n), self.local(n + DN[k])
+            if a is None or b is None or not mask[a] >> k & 1 or self._frame_edge(a, k):
+                continue                                 # the box's frame stays closed
+            mask[a] &= ~(1 << k)
+            mask[b] &= ~(1 << (k + 4))
+            edge_to(a, k, INF)
         for n in links:                                  # the goal link is cut
             a = self.local(n)
             if a is None or self.links.get(a, INF) == INF:
                 continue
-            c_old = self.links[a]
+            c_old = self.links[a] + pen.get(a, 0)
             self.links[a] = INF
-            if rhs.get(a, INF) == c_old:
-                rhs[a] = self.best_rhs(a)
-            self.update(a)
-        for m, now in suspects.items():                  # cost into m up, or down
-            new_pen = self.penalty if now else 0
+            changed.append((a, self.GOAL, c_old, INF))
+        for m, now in suspects.items():                  # the costs at m go up, or down
             u = self.local(m)
+            new_pen = self.penalty if now else 0
             if u is None or pen.get(u, 0) == new_pen:
                 continue
-            old_pen = pen.get(u, 0)
+            old = [(k, self._edge_cost(u, k)) for k in range(8)]
+            c_goal = self.links.get(u)
+            old_goal = None if c_goal is None or c_goal == INF else c_goal + pen.get(u, 0)
             pen[u] = new_pen
-            gu = g.get(u, INF)
-            for p, c in self.preds(u):                   # c is the new cost into u
-                c_old = c - new_pen + old_pen             # exact: integers
-                if new_pen > old_pen:
-                    if rhs.get(p, INF) == c_old + gu:
-                        rhs[p] = self.best_rhs(p)
-                elif c + gu < rhs.get(p, INF):
-                    rhs[p] = c + gu
-                self.update(p)
+            for k, c_old in old:
+                if c_old < INF:
+                    edge_to(u, k, c_old)
+            if old_goal is not None:
+                changed.append((u, self.GOAL, old_goal, c_goal + new_pen))
+        for u, v, c_old, c_new in changed:
+            self.update_edge(u, v, c_old, c_new)
 
     def successors(self, s: int) -> list[tuple[float, int, int]]:
         """(cost to the goal through it, direction (-1: the goal link), next local node)."""
-        gget, pget, DL = self.g.get, self.pen.get, self.DL
+        gget = self.g.get
         out = []
-        if s in self.links and self.links[s] < INF:
-            out.append((self.links[s], -1, self.GOAL))
+        c = self.links.get(s)
+        if c is not None and c < INF:
+            out.append((c + self.pen.get(s, 0), -1, self.GOAL))
         for k in OPEN_DIRS[self.mask[s]]:
-            t = s + DL[k]
-            out.append((COST[k] + pget(t, 0) + gget(t, INF), k, t))
+            t = s + self.DL[k]
+            out.append((self._edge_cost(s, k) + gget(t, INF), k, t))
         return out
