@@ -381,3 +381,142 @@ def test_movingai_rows_nobody_tuned_for():
         ratios.append(r.path_length / load_movingai_scen(s)[k].optimal_length)
     assert statistics.median(ratios) <= 1.15
     assert max(ratios) < 5.0
+
+
+# --- nspmr-m 2: any ring, moving obstacles, and the regressions of 0.1 -------------------
+
+def test_a_ring_of_72_rays_keeps_the_lattice_rays_and_learns_from_the_others():
+    p = NSPMRM(step=0.2, sensor_range=1.0, rays=72)
+    assert p.sensor().rays == 72
+    p.reset((0.0, 0.0), (5.0, 0.0))
+    angles = np.arange(72) * (2 * math.pi / 72)
+    ranges = np.full(72, 1.0)
+    ranges[4] = 0.33                          # 20 deg, off the lattice: a point near (0.31, 0.11)
+    obs = Observation(position=(0.0, 0.0), goal=p.goal, angles=angles, ranges=ranges,
+                      max_range=1.0, goal_range=1.0, time=0.0, step=0)
+    a = p.act(obs)
+    assert a.target is not None
+    assert node_of(3, 1) in p.memory.suspect              # the cell the point falls in
+    assert p.counts["ray_suspects"] == 1
+
+
+def test_a_reading_that_contradicts_the_memory_means_things_move_and_blocked_edges_age():
+    m = Memory()
+    ranges = [1.0] * 8
+    m.record(node_of(0, 0), ranges, 1.0, P, now=0.0)      # east swept free up to 1 m
+    assert not m.moved
+    ranges[E] = 0.35                                      # something now stands at 0.35 m
+    new, _, _ = m.record(node_of(0, 0), ranges, 1.0, P, now=0.5)
+    assert m.moved and new == [edge(3, 0, E)]
+    assert m.forget(1.0, after=2.0) == []                 # seen 0.5 s ago: kept
+    assert m.forget(3.0, after=2.0) == [edge(3, 0, E)]    # not seen again for 2 s: forgotten
+    ranges[E] = 0.35
+    m.record(node_of(0, 0), ranges, 1.0, P, now=3.5)
+    ranges[E] = 1.0                                       # it left: the ray sweeps it free
+    _, _, freed = m.record(node_of(0, 0), ranges, 1.0, P, now=3.6)
+    assert freed == [edge(3, 0, E)] and edge(3, 0, E) not in m.blocked
+
+
+def test_the_corner_rule_closes_the_diagonal_between_two_suspect_points():
+    m = Memory()
+    ranges = [1.0] * 8
+    ranges[W] = 0.05                                      # from (2, 0): a point in cell (1, 0)
+    m.record(node_of(2, 0), ranges, 1.0, P)
+    ranges = [1.0] * 8
+    ranges[S] = 0.05                                      # from (0, 2): a point in cell (0, 1)
+    new, suspects, _ = m.record(node_of(0, 2), ranges, 1.0, P)
+    assert {node_of(1, 0), node_of(0, 1)} <= m.suspect
+    between = edge(0, 0, NE)                              # squeezes between the two cells
+    assert between in m.corners and between in m.blocked and between in new
+    assert m.drop_corners() == [between]                  # a guess: dropped before a verdict
+    assert between not in m.blocked and not m.use_corners
+
+
+def test_paper_1_regression():
+    """0.1: 38.04 m (goal 38.0 m; optimum 36.32 m): nspmr-m 2 does not lengthen it."""
+    scen = nspmr.load_scenario("paper-1")
+    r = run(scen)
+    assert r.status is nspmr.Status.REACHED
+    assert_collision_free(scen, r)
+    assert r.path_length <= 38.05
+
+
+def test_a_generated_trap_regression():
+    from nspmr.scenarios.generate import SUITES
+    scen = SUITES["traps"](100_003 + 3)                   # traps:30:1 row 3, a u-cup
+    r = run(scen)
+    assert r.status is nspmr.Status.REACHED
+    assert_collision_free(scen, r)
+    assert r.path_length <= 22.22                         # 0.1 and 2 alike: 22.216 m
+
+
+@requires_movingai
+def test_a_dev_map_row_where_0_1_took_the_staircase_walls_for_open():
+    """room-32-32-4 row 8: 0.1 walked 43.52 m along staircase walls it believed had gaps at
+    their corners; the corner rule closes them (38.01 m, the optimum 37.9 m is octile)."""
+    import os
+    from helpers import DEV
+    m = os.path.join(DEV, "room-32-32-4.map")
+    s = os.path.join(DEV, "room-32-32-4-even-10.scen")
+    scen = nspmr.load_scenario(m, scen=s, row=8)
+    r = run(scen)
+    assert r.status is nspmr.Status.REACHED
+    assert_collision_free(scen, r)
+    assert r.path_length < 38.1 < 43.5
+
+
+def test_a_dynamic_world_where_0_1_collided():
+    """dynamic:60:1 row 40 (seed 100043): 0.1 met moving obstacle 0 at t = 1.46 s."""
+    from nspmr.scenarios.generate import dynamic_world
+    scen = dynamic_world(100_003 + 40)
+    r = run(scen)
+    assert r.status is nspmr.Status.REACHED, r.message
+    assert_collision_free(scen, r)
+    assert r.stats["looks"] > 0                          # it saw things move and looked twice
+
+
+# --- paired figures (evaluation/paired.py, nspmr report --paired) ---------------------------
+
+def test_paired_counts_wins_ties_and_losses_row_by_row():
+    from nspmr.evaluation import paired
+    R = paired.Run
+    a = {("m", 0, ""): R("reached", 10.0, 10.0, 0.1, 10),      # tie (within 1 %)
+         ("m", 1, ""): R("reached", 10.0, 10.0, 0.1, 10),      # win: B 20 % longer
+         ("m", 2, ""): R("collision", None, 10.0, 0.1, 10),    # loss: B reached
+         ("n", 0, ""): R("reached", 12.0, 10.0, 0.3, 10)}      # loss
+    b = {("m", 0, ""): R("reached", 10.05, 10.0, 0.2, 10),
+         ("m", 1, ""): R("reached", 12.0, 10.0, 0.2, 10),
+         ("m", 2, ""): R("reached", 11.0, 10.0, 0.2, 10),
+         ("n", 0, ""): R("reached", 11.0, 10.0, 0.2, 10),
+         ("n", 1, ""): R("reached", 11.0, 10.0, 0.2, 10)}      # A did not run it: left out
+    m, n, pooled = paired.compare(a, b)
+    assert (m.map, m.wins, m.ties, m.losses, m.rows) == ("m", 1, 1, 1, 3)
+    assert (n.wins, n.ties, n.losses, n.rows) == (0, 0, 1, 1)
+    assert pooled.map == paired.POOLED and (pooled.wins, pooled.losses) == (1, 2)
+    assert m.ratios_a == [1.0, 1.0] and m.ratios_b == pytest.approx([1.005, 1.2])  # both reached
+    assert pooled.step_time("a") == pytest.approx(0.6 / 40)
+    text = paired.table([m, n, pooled], "A", "B")
+    assert "| m | 3 | 2 | 3 | 1 | 1 | 1 |" in text
+
+
+def test_the_bootstrap_interval_is_seeded_and_holds_the_median():
+    from nspmr.evaluation.paired import bootstrap_median
+    values = [1.0 + 0.01 * k for k in range(50)]
+    lo, hi = bootstrap_median(values)
+    assert (lo, hi) == bootstrap_median(values)                  # the same seed, the same answer
+    assert lo <= statistics.median(values) <= hi and hi - lo < 0.2
+    assert all(math.isnan(x) for x in bootstrap_median([]))
+
+
+def test_report_paired_on_a_bench_database(tmp_path, capsys):
+    from nspmr.cli import main
+    db = str(tmp_path / "p.sqlite")
+    assert main(["bench", "--no-progress", "--db", db, "--scenario", "u-cup",
+                 "-p", "nspmr-m,dstar-lite:rays=8", "--workers", "1"]) == 0
+    capsys.readouterr()
+    assert main(["report", db, "--paired", "nspmr-m", "dstar-lite:rays=8"]) == 0
+    out = capsys.readouterr().out
+    assert "| u-cup | 1 | 1 | 1 |" in out
+    assert main(["report", db, "--paired", "nspmr-m", "nope"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith("error: --paired: no configuration 'nope'")
