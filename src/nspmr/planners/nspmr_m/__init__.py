@@ -9,11 +9,84 @@ S. Koenig and A. Felner, "Theta*: Any-Angle Path Planning on Grids", Proc.
 AAAI 2007, 1177-1183 (its line-of-sight test, used here as A*'s
 post-smoothing along the current plan, one of the baselines of that paper).
 
-The robot senses exactly what ``nspmr`` senses: the 8 rays I1..I8 along the
+The package: ``memory`` (the lattice, its integer costs, what the rays
+taught), ``search`` (the lattice graph for the shared D* Lite core
+``nspmr.planners._search``), ``flight`` (Eq. 4 along the goal ray) and
+``planner`` (:class:`NSPMRM`, the step).  ``nspmr.planners.nspmr_m`` is the
+old module path and still imports everything it did.
+
+The robot senses what ``nspmr`` senses: the 8 rays I1..I8 along the
 lattice directions (range d, never less than a diagonal step) and the goal
-ray of ``Observation.goal_range``.  It keeps NSPMR's lattice of pitch
-delta/2 anchored at the start.  It adds a memory of its own readings and,
-once the greedy motion would loop, plans over that memory.
+ray of ``Observation.goal_range``; or, with ``rays`` = 8 m (e.g. 72, D*
+Lite's ring), a finer ring whose rays k * m are I1..I8.  It keeps NSPMR's
+lattice of pitch delta/2 anchored at the start.  It adds a memory of its own
+readings and, once the greedy motion would loop, plans over that memory.
+
+nspmr-m 2: the decisions and the numbers behind them.  "The 200 rows" are 20
+rows spread evenly over each of the 10 MovingAI dev maps, one sweep with
+``nspmr bench --limit 20``, compared row by row with ``nspmr report --paired``
+(wins/ties/losses, a tie within 1 %); "the suites" are traps:30:1,
+indoor:20:1 and random:20:1.  Tuned on those only.  These comparisons were
+made on this branch before nspmr-m moved onto the shared search core (same
+rules, but the suspect penalty was then charged on entering only); the
+figures of the current code are those of
+``benchmarks/nspmr_m_vs_baselines.py`` in ``docs/nspmr-m.md``.
+
+* What a ray teaches.  The lattice rays: free edges up to the reading, the
+  blocked edge at its end, the cell beyond suspect (as in 0.1).  Every other
+  ray of a finer ring: the lattice cell its obstacle point falls in (nudged
+  past the face) becomes suspect, unless the robot stood there or a ray
+  swept it, or the point lies on a cell border (either side may be it: the
+  same rule as D* Lite's vertex hits).
+* The corner rule.  Two suspect points that are diagonal neighbours close
+  the diagonal edge that squeezes between them, unless a ray swept that edge
+  free.  Reason: on grid maps every wall at an angle is a staircase of cells
+  touching at corners; with the freespace assumption 0.1 believed each corner
+  a gap and walked along such walls probing them one by one (Boston row 303:
+  nspmr-m 822 m, D* Lite with the same 8 rays 373 m).  Measured on the 200
+  rows: 26 rows won, 174 tied, 0 lost against 0.1's rule; pooled median
+  1.152 -> 1.146, p90 3.800 -> 3.552.  The closures are guesses, so they are
+  dropped (``Memory.drop_corners``) and the plan made again before the robot
+  answers ``unreachable``: the verdict rests on ray-touched edges only.
+* How unknown space is priced: the freespace assumption (an unknown edge
+  costs its length), a suspect point ``penalty`` (1000 m) at each end of an
+  edge.  The shared core needs symmetric costs, so the penalty is charged at
+  both ends of an edge rather than on entering; a path through one suspect
+  point pays it twice, which keeps "fewer suspect points first".  A higher
+  penalty (10^6 m) changed nothing on Boston rows 0 and 303.
+* When the greedy step is trusted: NSPMR's Eq. 4 until it would close a loop
+  or has no way (where rules II and III fire), then the memory's plan for
+  good.  ``greedy=false`` (plan from the first step) was measured on the 200
+  rows: pooled median 1.169 against 1.152, p90 3.761 against 3.800, and 1.9x
+  the planning time per step; so the greedy phase stays.
+* Ties among plan steps of equal cost: Eq. 4's bearing rule (``ties =
+  "bearing"``, the default) or the nearest to the goal (``"distance"``, D*
+  Lite's).  Measured: "distance" won 19 and lost 6 of the 200 rows (median
+  1.146 -> 1.137, p90 3.552 -> 3.604) and won 9, lost 4 of the suites (median
+  1.293 -> 1.327, p90 2.189 -> 2.147), and lengthened the built-in office from
+  146 m to 205 m: mixed, so the paper's rule stays the default.
+* Any-angle extraction: goal-ray flights (below) and certified shortcuts,
+  both as in 0.1; with 8 rays the flights are what counts.  Flights are also
+  what makes nspmr-m shorter than the octile optimum on open maps (empty-16-16
+  median 0.942 of the optimum, D* Lite 1.000).
+* Moving obstacles.  The memory notices motion from contradictions only: a
+  ray that reads an obstacle on an edge some ray swept free (it came), or
+  sweeps free an edge it held blocked (it left).  In a static world without
+  noise neither can happen, so until then nothing below is active and a
+  static run is the static planner's.  Once things move: (a) ageing: an edge
+  not seen blocked for ``forget_after`` seconds (2 s) is forgotten and the
+  plan repaired (a decrease of cost in D* Lite); an edge a ray sweeps free is
+  unblocked at once; (b) wait or detour: whenever something is within
+  ``caution`` (0.3 m) the robot waits one step's time and looks again; the
+  lattice directions within 45 deg of a ray that shrank meanwhile are left
+  out of this move (detour), and when every direction is left out it waits
+  again; (c) flight legs are cut to ``caution`` and none starts with
+  something within it; (d) a closed plan means "wait" (a quarter of
+  ``forget_after``, up to 3 ``forget_after`` in all) before ``unreachable``.
+  Measured on dynamic:60:1: 0.1 collided in 7 of 60 runs; with (a)-(d) 3 of
+  60 (seeds 100021, 100057, 100058), each the *first* mover the robot met,
+  coming from between two rays or sideways onto the robot before any
+  contradiction: with 8 rays nothing in the memory can tell it from a wall.
 
 The memory (``Memory``), built only from the robot's own readings:
 
@@ -53,10 +126,11 @@ the robot plans instead.
 Traps: planning.  The greedy phase ends for good the first time Eq. 4
 chooses a lattice point already visited (a loop, where rule II fires) or no
 direction is passable (a dead end, where rule III fires).  From then on the
-robot follows D* Lite (``Search``), run backwards from the goal over the
-memory with the freespace assumption (an edge costs its length unless it is
-known blocked), replanning incrementally from the edges, suspect points and
-goal links that each step's readings change.  It moves to the successor
+robot follows D* Lite (the shared core, over the graph of ``Search``), run
+backwards from the goal over the memory with the freespace assumption (an
+edge costs its length unless it is known blocked), replanning incrementally
+from the edges, suspect points and goal links that each step's readings
+change.  It moves to the successor
 minimising c + g, ties to Eq. 4.  Against D* Lite as published:
 
 * the graph is NSPMR's lattice and the sensor its 8 rays, so an obstacle is
@@ -73,9 +147,9 @@ minimising c + g, ties to Eq. 4.  Against D* Lite as published:
   unbounded world;
 * costs are exact integers (micro lattice units): with floats, round-off in
   the key comparisons made D* Lite miss repairs and the robot oscillate;
-* ``compute()`` runs every step (it returns at once when nothing changed),
-  so that the robot's own vertex is always consistent after a shortcut or a
-  flight.
+* ``compute_shortest_path()`` runs every step (it returns at once when
+  nothing changed), so that the robot's own vertex is always consistent
+  after a shortcut or a flight.
 
 Where the plan is open again (its cost from here is the octile distance, as
 if nothing were known) and the goal ray is open, the robot flies as in open
@@ -99,6 +173,11 @@ rays do not give.
 Every move is therefore along one of the robot's rays and shorter than its
 reading (a lattice step, a flight leg, a rejoin), a retrace of moves made,
 the final step onto the goal in sight, or a certified shortcut.
+
+Stops.  ``Action.declare_unreachable`` for the verdict below (proven);
+``Action.give_up`` when the goal is within a step but out of sight (a
+heuristic stop); ``PlannerError`` if it ever planned a move its own ray
+reads blocked (a broken invariant).
 
 Completeness.  The robot answers ``unreachable`` when, after the update, its
 vertex has no finite path to the goal over edges not known blocked (suspect
