@@ -520,3 +520,18 @@ def test_report_paired_on_a_bench_database(tmp_path, capsys):
     assert main(["report", db, "--paired", "nspmr-m", "nope"]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and err[0].startswith("error: --paired: no configuration 'nope'")
+
+
+@requires_movingai
+def test_72_rays_rejoin_the_lattice_along_their_own_lattice_rays():
+    """room-32-32-4 rows 97 and 124 with 72 rays: the rejoin after a flight once read ray k
+    of the 72 as if it were I(k+1) of the 8 and moved into a wall."""
+    import os
+    from helpers import DEV
+    m = os.path.join(DEV, "room-32-32-4.map")
+    s = os.path.join(DEV, "room-32-32-4-even-10.scen")
+    for row in (97, 124):
+        scen = nspmr.load_scenario(m, scen=s, row=row)
+        r = run(scen, rays=72)
+        assert r.status is nspmr.Status.REACHED, (row, r.message)
+        assert_collision_free(scen, r)

@@ -78,7 +78,7 @@ class Flight:
                 self.counts["flight_legs"] += 1
                 return Action.move_to(self.lattice_point(*leg[0]))
         # back onto the lattice: along the row (E or W) or the column (N or S) of this stop
-        ranges = obs.ranges.tolist()
+        ranges = obs.ranges[::len(obs.ranges) // 8].tolist()     # I1..I8
         self.flight = None
         gi, gj = self.goal_ij
         if on_row:
