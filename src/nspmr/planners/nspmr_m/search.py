@@ -24,9 +24,12 @@ from __future__ import annotations
 
 import math
 
-from .._lattice import AXIS, COST, DI, DJ, octile_cost
+from .._lattice import AXIS, COST, DI, DIAG, DJ, octile_cost
 from .._search import INF, IncrementalSearch
 from .memory import DN, OPEN_DIRS, Memory, ij_of, node_of
+
+
+_C2 = DIAG - 2 * AXIS
 
 
 class Search(IncrementalSearch):
@@ -70,6 +73,7 @@ class Search(IncrementalSearch):
                 self.links[loc] = c if c == INF else math.ceil(AXIS * c)
         self.goal_ij = goal_ij
         self.s_start = self.local(start)
+        self._sij = divmod(self.s_start, H)
         self.initialize(self.GOAL)
         self.compute_shortest_path()
 
@@ -125,6 +129,19 @@ class Search(IncrementalSearch):
         bi, bj = divmod(b, self.H)
         return octile_cost(ai - bi, aj - bj)
 
+    def calculate_key(self, s: int) -> tuple:
+        """The core's calculate_key with h(s_start, s) written out (the hot spot: the octile
+        distance AXIS (di + dj) + (DIAG - 2 AXIS) min(di, dj) from the robot's node)."""
+        g, r = self.g.get(s, INF), self.rhs.get(s, INF)
+        m = g if g < r else r
+        if s == self.GOAL:
+            return (m + self.h(self.s_start, s) + self.k_m, m)
+        li, lj = divmod(s, self.H)
+        si, sj = self._sij
+        di = li - si if li > si else si - li
+        dj = lj - sj if lj > sj else sj - lj
+        return (m + AXIS * (di + dj) + _C2 * (di if di < dj else dj) + self.k_m, m)
+
     # --- the planner's view --------------------------------------------------------------------
 
     @property
@@ -149,6 +166,7 @@ class Search(IncrementalSearch):
     def advance(self, n: int) -> None:
         """The robot is at lattice point n (s_start); k_m grows on the next change."""
         self.s_start = self.local(n)
+        self._sij = divmod(self.s_start, self.H)
 
     def _edge_cost(self, a: int, k: int) -> float:
         if self.mask[a] >> k & 1:
