@@ -132,7 +132,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from nspmr.core.observation import Observation, Point, SensorConfig
-from ._lattice import AXIS, DI, DIAG, DJ, LENGTH, SQRT2, octile_cost
+from ._lattice import AXIS, COST, DI, DIAG, DJ, LENGTH, SQRT2, octile_cost
 from ._search import INF, IncrementalSearch
 from .base import Action, Planner
 
@@ -148,7 +148,14 @@ W = 1 << 32
 OFF = 1 << 31
 DN = tuple(DI[k] * W + DJ[k] for k in range(8))     # id offset of direction k
 DIR_OF = {DN[k]: k for k in range(8)}
-_FULL = 0xFF
+_FULL = 0xFF                                         # a bit mask of all 8 directions
+#: _STEPS[mask]: the (id offset, cost) of the directions whose bit is set, in order
+_STEPS = tuple(tuple((DN[k], COST[k]) for k in range(8) if m >> k & 1) for m in range(256))
+# the directions that leave the box through its east, west, north and south sides
+_EAST = 1 << 7 | 1 << 0 | 1 << 1
+_WEST = 1 << 3 | 1 << 4 | 1 << 5
+_NORTH = 1 << 1 | 1 << 2 | 1 << 3
+_SOUTH = 1 << 5 | 1 << 6 | 1 << 7
 
 
 def vertex(i: int, j: int) -> int:
@@ -205,6 +212,9 @@ class DStarLite(IncrementalSearch, Planner):
                 if math.hypot(i - gx, j - gy) <= SQRT2 + _EPS:
                     self.goal_cells[vertex(i, j)] = max(1, round(octile_cost(i - gx, j - gy)))
         self.blocked: set[int] = set()                 # cells known blocked
+        # cell -> bit mask of the directions its known-blocked neighbours leave open
+        # (absent: all 8 open)
+        self.open_dirs: dict[int, int] = {}
         # the graph's vertices: the cells of the box round the start, the goal cells and
         # every blocked cell, widened by one cell (see the module docstring)
         cells = [(0, 0), *map(ij, self.goal_cells)]
@@ -276,54 +286,51 @@ class DStarLite(IncrementalSearch, Planner):
     def succ(self, u) -> list:
         """Succ(u) = Pred(u): the (s', c(u, s')) of u's finite edges, in neighbours' order.
 
-        The same costs as :meth:`cost`, all 8 at once: one set look-up per neighbour, the
-        side cells of a diagonal read from the two axis neighbours beside it.
+        The same costs as :meth:`cost`, read from u's bit mask of open directions
+        (``open_dirs``, kept by :meth:`close`), less the directions that leave the box
+        and the cut ones.
         """
         if u == GOAL:
             blocked, cut = self.blocked, self.goal_cut
             return [(c, w) for c, w in self.goal_cells.items()
                     if c not in blocked and c not in cut]
-        blocked = self.blocked
-        if u in blocked:
-            return []
         i0, j0, i1, j1 = self.box
         i, j = divmod(u, W)
         i, j = i - OFF, j - OFF
-        if not (i0 <= i <= i1 and j0 <= j <= j1):
-            return []                                   # not a vertex (outside the box)
-        n0, n1, n2, n3 = u + DN[0], u + DN[1], u + DN[2], u + DN[3]
-        n4, n5, n6, n7 = u + DN[4], u + DN[5], u + DN[6], u + DN[7]
-        # which neighbours are vertices (inside the box) and not blocked
-        f0 = i < i1 and n0 not in blocked
-        f2 = j < j1 and n2 not in blocked
-        f4 = i > i0 and n4 not in blocked
-        f6 = j > j0 and n6 not in blocked
-        f1 = i < i1 and j < j1 and n1 not in blocked and f0 and f2
-        f3 = i > i0 and j < j1 and n3 not in blocked and f2 and f4
-        f5 = i > i0 and j > j0 and n5 not in blocked and f4 and f6
-        f7 = i < i1 and j > j0 and n7 not in blocked and f6 and f0
-        cut = self.cut.get(u, 0)
-        out = []
-        if f0 and not cut & 1:
-            out.append((n0, AXIS))
-        if f1 and not cut & 2:
-            out.append((n1, DIAG))
-        if f2 and not cut & 4:
-            out.append((n2, AXIS))
-        if f3 and not cut & 8:
-            out.append((n3, DIAG))
-        if f4 and not cut & 16:
-            out.append((n4, AXIS))
-        if f5 and not cut & 32:
-            out.append((n5, DIAG))
-        if f6 and not cut & 64:
-            out.append((n6, AXIS))
-        if f7 and not cut & 128:
-            out.append((n7, DIAG))
+        m = self.open_dirs.get(u, _FULL)
+        if not (i0 < i < i1 and j0 < j < j1):
+            # on the box's ring or outside it: drop the directions that leave the box
+            if not (i0 <= i <= i1 and j0 <= j <= j1):
+                return []                               # not a vertex (outside the box)
+            if i == i1:
+                m &= ~_EAST
+            if i == i0:
+                m &= ~_WEST
+            if j == j1:
+                m &= ~_NORTH
+            if j == j0:
+                m &= ~_SOUTH
+        cut = self.cut.get(u)
+        if cut:
+            m &= ~cut
+        out = [(u + d, c) for d, c in _STEPS[m]]
         w = self.goal_cells.get(u)
-        if w is not None and u not in self.goal_cut:
+        if w is not None and u not in self.goal_cut and u not in self.blocked:
             out.append((GOAL, w))
         return out
+
+    def close(self, b: int) -> None:
+        """Cell b is now known blocked: close its edges and the diagonals past its corners."""
+        open_dirs = self.open_dirs
+        open_dirs[b] = 0
+        for k in range(8):
+            n = b + DN[k]
+            back = (k + 4) % 8                          # the direction from n to b
+            m = open_dirs.get(n, _FULL) & ~(1 << back)
+            if k % 2 == 0:
+                # b is a side cell of n's two diagonals beside the direction back
+                m &= ~(1 << (back + 1) % 8) & ~(1 << (back + 7) % 8)
+            open_dirs[n] = m
 
     def h(self, a, b) -> int:
         """The heuristic: octile distance between two cells; via the goal cells to s_goal."""
@@ -413,15 +420,27 @@ class DStarLite(IncrementalSearch, Planner):
                     max(self.core[2], *(c[0] for c in grow)),
                     max(self.core[3], *(c[1] for c in grow)))
             box = (core[0] - 1, core[1] - 1, core[2] + 1, core[3] + 1)
-            for n in self.entering(self.box, box):
+            # A cell n entering the box was no vertex: both costs of its edges were
+            # infinite, and so was g(n).  Of its edges, only (n, t) with g(t) finite can
+            # lower an rhs (Fig. 4's decreased-cost branch), and such a t lies in the
+            # old box: so only the entering cells next to the old box are visited, and
+            # only those edges recorded (in the order 0.1 recorded them).
+            i0, j0, i1, j1 = self.box
+            near = (max(box[0], i0 - 1), max(box[1], j0 - 1),
+                    min(box[2], i1 + 1), min(box[3], j1 + 1))
+            g = self.g
+            for n in self.entering(self.box, near):
                 for t in self.neighbours(n):
-                    if (n, t) not in old:
-                        # n was no vertex: both its edge costs were infinite
-                        old[(n, t)] = old[(t, n)] = INF
+                    if (n, t) not in old and g.get(t, INF) != INF:
+                        ti, tj = ij(t)
+                        if i0 <= ti <= i1 and j0 <= tj <= j1:
+                            old[(n, t)] = INF
             self.core = core
         # update the edge costs
         self.box = box
         self.blocked.update(cells)
+        for b in cells:
+            self.close(b)
         for u, v in edges:
             self.cut[u] = self.cut.get(u, 0) | 1 << DIR_OF[v - u]
             self.cut[v] = self.cut.get(v, 0) | 1 << DIR_OF[u - v]
