@@ -398,6 +398,14 @@ def test_a_ring_of_72_rays_keeps_the_lattice_rays_and_learns_from_the_others():
     assert a.target is not None
     assert node_of(3, 1) in p.memory.suspect              # the cell the point falls in
     assert p.counts["ray_suspects"] == 1
+    # a point on a cell face (a grid map's wall): the cell beyond the face
+    q = NSPMRM(step=0.2, sensor_range=1.0, rays=72)
+    q.reset((0.0, 0.0), (5.0, 0.0))
+    ranges = np.full(72, 1.0)
+    ranges[4] = 0.25 / math.cos(math.radians(20))        # meets the face x = 2.5 pitches
+    q.act(Observation(position=(0.0, 0.0), goal=q.goal, angles=angles, ranges=ranges,
+                      max_range=1.0, goal_range=1.0, time=0.0, step=0))
+    assert node_of(3, 1) in q.memory.suspect and q.counts["ray_suspects"] == 1
 
 
 def test_a_reading_that_contradicts_the_memory_means_things_move_and_blocked_edges_age():

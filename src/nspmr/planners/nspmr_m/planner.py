@@ -152,11 +152,11 @@ class NSPMRM(Flight, Planner):
         for idx, (a, r) in enumerate(zip(obs.angles.tolist(), obs.ranges.tolist())):
             if idx % every == 0 or r >= mr:
                 continue
-            t = r / p + 1e-6                             # nudged past the face it met
-            x, y = i + t * math.cos(a), j + t * math.sin(a)
-            fx, fy = x - math.floor(x), y - math.floor(y)
-            if min(abs(fx - 0.5), abs(fy - 0.5)) < 1e-6:
-                continue                                 # on a cell border: any side may be it
+            c, sn = math.cos(a), math.sin(a)
+            x, y = i + r / p * c, j + r / p * sn           # the obstacle point, lattice units
+            if abs(x - math.floor(x) - 0.5) < 1e-6 and abs(y - math.floor(y) - 0.5) < 1e-6:
+                continue                                 # on a cell vertex: any of 3 cells
+            x, y = x + 1e-6 * c, y + 1e-6 * sn           # nudged past the face it met
             m = node_of(round(x), round(y))
             if self.memory.mark_suspect(m):
                 suspects[m] = True
