@@ -26,7 +26,6 @@ from __future__ import annotations
 
 import argparse
 import glob
-import math
 import os
 import re
 import sqlite3

@@ -68,7 +68,7 @@ figures of the current code are those of
 * Any-angle extraction: goal-ray flights (below) and certified shortcuts,
   both as in 0.1; with 8 rays the flights are what counts.  Flights are also
   what makes nspmr-m shorter than the octile optimum on open maps (empty-16-16
-  median 0.942 of the optimum, D* Lite 1.000).
+  median 0.938 of the optimum, D* Lite 1.000, in docs/nspmr-m.md).
 * Moving obstacles.  The memory notices motion from contradictions only: a
   ray that reads an obstacle on an edge some ray swept free (it came), or
   sweeps free an edge it held blocked (it left).  In a static world without

@@ -7,7 +7,7 @@ from __future__ import annotations
 
 import math
 
-from ..nspmr import ANGLES, DI, DJ
+from .._lattice import ANGLES, DI, DJ  # noqa: F401  (ANGLES: for the planner)
 
 SQRT2 = math.sqrt(2.0)
 INF = math.inf
