@@ -27,10 +27,8 @@ E, NE, N, NW, W, SW, S, SE = range(8)
 P = 0.1                                   # the lattice pitch of step 0.2
 from helpers import DEV_PAIRS, requires_movingai  # noqa: E402
 
-# nspmr-m's verdict (the known free region is closed) is still answered with Action.give_up,
-# whose status is now gave_up, until nspmr_m.py moves to Action.declare_unreachable (the
-# nspmr-m rewrite); until then either status is its verdict
-VERDICT = (nspmr.Status.UNREACHABLE, nspmr.Status.GAVE_UP)
+# nspmr-m's verdict: the known free region is closed (Action.declare_unreachable)
+VERDICT = (nspmr.Status.UNREACHABLE,)
 
 
 def observe(planner, position, ranges, goal_range=None):
@@ -58,10 +56,10 @@ def test_a_reading_frees_the_edges_before_it_and_blocks_the_one_it_ends_on():
     m = Memory()
     ranges = [1.0] * 8
     ranges[E] = 0.35                                      # an obstacle point at x = 0.35
-    new, suspects = m.record(node_of(0, 0), ranges, 1.0, P)
+    new, suspects, _ = m.record(node_of(0, 0), ranges, 1.0, P)
     assert {edge(0, 0, E), edge(1, 0, E), edge(2, 0, E)} <= m.free
     assert edge(3, 0, E) not in m.free
-    assert new == [edge(3, 0, E)] and m.blocked == {edge(3, 0, E)}
+    assert new == [edge(3, 0, E)] and set(m.blocked) == {edge(3, 0, E)}
     assert suspects == {node_of(4, 0): True}              # the cell the point falls in
     # a ray reading the full range saw nothing: nine whole edges free, none blocked
     assert edge(-9, 0, E) in m.free and edge(-10, 0, E) not in m.free
@@ -77,7 +75,7 @@ def test_touching_a_lattice_point_blocks_the_edge_into_it():
     m = Memory()
     ranges = [1.0] * 8
     ranges[N] = 0.3                                       # touches the lattice point (0, 3)
-    new, suspects = m.record(node_of(0, 0), ranges, 1.0, P)
+    new, suspects, _ = m.record(node_of(0, 0), ranges, 1.0, P)
     assert edge(0, 1, N) in m.free and edge(0, 2, N) not in m.free
     assert new == [edge(0, 2, N)] and suspects == {node_of(0, 3): True}
 
@@ -86,7 +84,7 @@ def test_a_diagonal_hit_at_the_crossing_of_two_diagonals_makes_nothing_suspect()
     m = Memory()
     ranges = [1.0] * 8
     ranges[NE] = 0.5 * math.sqrt(2.0) * P                 # the middle of the first NE edge
-    new, suspects = m.record(node_of(0, 0), ranges, 1.0, P)
+    new, suspects, _ = m.record(node_of(0, 0), ranges, 1.0, P)
     assert new == [edge(0, 0, NE)] and suspects == {}
 
 
@@ -97,7 +95,7 @@ def test_a_suspect_point_swept_later_is_cleared():
     m.record(node_of(0, 0), ranges, 1.0, P)
     assert node_of(2, 0) in m.suspect
     # seen from (2, -3), the N ray runs through (2, 0): it was a thin or slanted obstacle
-    _, suspects = m.record(node_of(2, -3), [1.0] * 8, 1.0, P)
+    _, suspects, _ = m.record(node_of(2, -3), [1.0] * 8, 1.0, P)
     assert suspects == {node_of(2, 0): False} and not m.suspect
     assert edge(1, 0, E) in m.blocked                     # the hard fact stays
 
@@ -179,8 +177,13 @@ def test_incremental_d_star_lite_agrees_with_dijkstra_after_every_change(seed, m
         for _ in range(rng.randint(0, 4)):
             e = edge(rng.randint(-4, 4), rng.randint(-4, 4), rng.randint(0, 7))
             if e not in mem.blocked:
-                mem.blocked.add(e)
+                mem.blocked[e] = 0.0
                 edges.append(e)
+        freed = []                                        # moving obstacles: edges reopen
+        for e in list(mem.blocked):
+            if e not in edges and rng.random() < 0.15:
+                del mem.blocked[e]
+                freed.append(e)
         for _ in range(rng.randint(0, 2)):
             suspects[node_of(rng.randint(-4, 4), rng.randint(-4, 4))] = rng.random() < 0.6
         cut = [n for n in links if rng.random() < 0.05]
@@ -188,7 +191,7 @@ def test_incremental_d_star_lite_agrees_with_dijkstra_after_every_change(seed, m
         here = node_of(max(-4, min(4, i + rng.randint(-moves, moves))),
                        max(-4, min(4, j + rng.randint(-moves, moves))))
         search.advance(here)
-        search.change(edges, cut, suspects)
+        search.change(edges, cut, suspects, freed)
         search.compute()
         truth = dijkstra(search).get(search.start, INF)
         assert search.cost_to_goal(search.start) == truth
@@ -260,18 +263,19 @@ def test_a_loop_hands_over_to_planning_and_a_sealed_start_is_unreachable():
     a = p.act(observe(p, (0.0, 0.0), blocked_east, goal_range=0.05))
     assert a.target == pytest.approx((0.0, 0.1)) and not p.planning
     # at (0, 0.1) Eq. 4 picks south again, a point already visited: a loop
-    b = p.act(observe(p, a.target, [0.05, 0.05, 0.05, 1.0, 1.0, 1.0, 1.0, 0.05],
+    # (north reads 0.9: the point at y = 1 that the first north ray could not see)
+    b = p.act(observe(p, a.target, [0.05, 0.05, 0.9, 1.0, 1.0, 1.0, 1.0, 0.05],
                       goal_range=0.05))
     assert p.planning and [e.kind for e in p.events] == ["plan"]
     assert not b.stops
     sealed = fresh((10.0, 0.0))
     c = sealed.act(observe(sealed, (0.0, 0.0), [0.05] * 8, goal_range=0.05))
-    assert c.stops     # still Action.give_up in nspmr_m.py: see VERDICT
+    assert c.stops and c.unreachable and "closed" in c.reason
 
 
 def test_options_are_checked():
     with pytest.raises(ValueError, match="8 rays"):
-        NSPMRM(rays=16)
+        NSPMRM(rays=12)
     with pytest.raises(ValueError, match="clearance"):
         NSPMRM(clearance=-0.1)
     with pytest.raises(ValueError, match="penalty"):
@@ -380,3 +384,165 @@ def test_movingai_rows_nobody_tuned_for():
         ratios.append(r.path_length / load_movingai_scen(s)[k].optimal_length)
     assert statistics.median(ratios) <= 1.15
     assert max(ratios) < 5.0
+
+
+# --- nspmr-m 2: any ring, moving obstacles, and the regressions of 0.1 -------------------
+
+def test_a_ring_of_72_rays_keeps_the_lattice_rays_and_learns_from_the_others():
+    p = NSPMRM(step=0.2, sensor_range=1.0, rays=72)
+    assert p.sensor().rays == 72
+    p.reset((0.0, 0.0), (5.0, 0.0))
+    angles = np.arange(72) * (2 * math.pi / 72)
+    ranges = np.full(72, 1.0)
+    ranges[4] = 0.33                          # 20 deg, off the lattice: a point near (0.31, 0.11)
+    obs = Observation(position=(0.0, 0.0), goal=p.goal, angles=angles, ranges=ranges,
+                      max_range=1.0, goal_range=1.0, time=0.0, step=0)
+    a = p.act(obs)
+    assert a.target is not None
+    assert node_of(3, 1) in p.memory.suspect              # the cell the point falls in
+    assert p.counts["ray_suspects"] == 1
+    # a point on a cell face (a grid map's wall): the cell beyond the face
+    q = NSPMRM(step=0.2, sensor_range=1.0, rays=72)
+    q.reset((0.0, 0.0), (5.0, 0.0))
+    ranges = np.full(72, 1.0)
+    ranges[4] = 0.25 / math.cos(math.radians(20))        # meets the face x = 2.5 pitches
+    q.act(Observation(position=(0.0, 0.0), goal=q.goal, angles=angles, ranges=ranges,
+                      max_range=1.0, goal_range=1.0, time=0.0, step=0))
+    assert node_of(3, 1) in q.memory.suspect and q.counts["ray_suspects"] == 1
+
+
+def test_a_reading_that_contradicts_the_memory_means_things_move_and_blocked_edges_age():
+    m = Memory()
+    ranges = [1.0] * 8
+    m.record(node_of(0, 0), ranges, 1.0, P, now=0.0)      # east swept free up to 1 m
+    assert not m.moved
+    ranges[E] = 0.35                                      # something now stands at 0.35 m
+    new, _, _ = m.record(node_of(0, 0), ranges, 1.0, P, now=0.5)
+    assert m.moved and new == [edge(3, 0, E)]
+    assert m.forget(1.0, after=2.0) == []                 # seen 0.5 s ago: kept
+    assert m.forget(3.0, after=2.0) == [edge(3, 0, E)]    # not seen again for 2 s: forgotten
+    ranges[E] = 0.35
+    m.record(node_of(0, 0), ranges, 1.0, P, now=3.5)
+    ranges[E] = 1.0                                       # it left: the ray sweeps it free
+    _, _, freed = m.record(node_of(0, 0), ranges, 1.0, P, now=3.6)
+    assert freed == [edge(3, 0, E)] and edge(3, 0, E) not in m.blocked
+
+
+def test_the_corner_rule_closes_the_diagonal_between_two_suspect_points():
+    m = Memory()
+    ranges = [1.0] * 8
+    ranges[W] = 0.05                                      # from (2, 0): a point in cell (1, 0)
+    m.record(node_of(2, 0), ranges, 1.0, P)
+    ranges = [1.0] * 8
+    ranges[S] = 0.05                                      # from (0, 2): a point in cell (0, 1)
+    new, suspects, _ = m.record(node_of(0, 2), ranges, 1.0, P)
+    assert {node_of(1, 0), node_of(0, 1)} <= m.suspect
+    between = edge(0, 0, NE)                              # squeezes between the two cells
+    assert between in m.corners and between in m.blocked and between in new
+    assert m.drop_corners() == [between]                  # a guess: dropped before a verdict
+    assert between not in m.blocked and not m.use_corners
+
+
+def test_paper_1_regression():
+    """0.1: 38.04 m (goal 38.0 m; optimum 36.32 m): nspmr-m 2 does not lengthen it."""
+    scen = nspmr.load_scenario("paper-1")
+    r = run(scen)
+    assert r.status is nspmr.Status.REACHED
+    assert_collision_free(scen, r)
+    assert r.path_length <= 38.05
+
+
+def test_a_generated_trap_regression():
+    from nspmr.scenarios.generate import SUITES
+    scen = SUITES["traps"](100_003 + 3)                   # traps:30:1 row 3, a u-cup
+    r = run(scen)
+    assert r.status is nspmr.Status.REACHED
+    assert_collision_free(scen, r)
+    assert r.path_length <= 22.22                         # 0.1 and 2 alike: 22.216 m
+
+
+@requires_movingai
+def test_a_dev_map_row_where_0_1_took_the_staircase_walls_for_open():
+    """room-32-32-4 row 8: 0.1 walked 43.52 m along staircase walls it believed had gaps at
+    their corners; the corner rule closes them (38.01 m, the optimum 37.9 m is octile)."""
+    import os
+    from helpers import DEV
+    m = os.path.join(DEV, "room-32-32-4.map")
+    s = os.path.join(DEV, "room-32-32-4-even-10.scen")
+    scen = nspmr.load_scenario(m, scen=s, row=8)
+    r = run(scen)
+    assert r.status is nspmr.Status.REACHED
+    assert_collision_free(scen, r)
+    assert r.path_length < 38.1 < 43.5
+
+
+def test_a_dynamic_world_where_0_1_collided():
+    """dynamic:60:1 row 40 (seed 100043): 0.1 met moving obstacle 0 at t = 1.46 s."""
+    from nspmr.scenarios.generate import dynamic_world
+    scen = dynamic_world(100_003 + 40)
+    r = run(scen)
+    assert r.status is nspmr.Status.REACHED, r.message
+    assert_collision_free(scen, r)
+    assert r.stats["looks"] > 0                          # it saw things move and looked twice
+
+
+# --- paired figures (evaluation/paired.py, nspmr report --paired) ---------------------------
+
+def test_paired_counts_wins_ties_and_losses_row_by_row():
+    from nspmr.evaluation import paired
+    R = paired.Run
+    a = {("m", 0, ""): R("reached", 10.0, 10.0, 0.1, 10),      # tie (within 1 %)
+         ("m", 1, ""): R("reached", 10.0, 10.0, 0.1, 10),      # win: B 20 % longer
+         ("m", 2, ""): R("collision", None, 10.0, 0.1, 10),    # loss: B reached
+         ("n", 0, ""): R("reached", 12.0, 10.0, 0.3, 10)}      # loss
+    b = {("m", 0, ""): R("reached", 10.05, 10.0, 0.2, 10),
+         ("m", 1, ""): R("reached", 12.0, 10.0, 0.2, 10),
+         ("m", 2, ""): R("reached", 11.0, 10.0, 0.2, 10),
+         ("n", 0, ""): R("reached", 11.0, 10.0, 0.2, 10),
+         ("n", 1, ""): R("reached", 11.0, 10.0, 0.2, 10)}      # A did not run it: left out
+    m, n, pooled = paired.compare(a, b)
+    assert (m.map, m.wins, m.ties, m.losses, m.rows) == ("m", 1, 1, 1, 3)
+    assert (n.wins, n.ties, n.losses, n.rows) == (0, 0, 1, 1)
+    assert pooled.map == paired.POOLED and (pooled.wins, pooled.losses) == (1, 2)
+    assert m.ratios_a == [1.0, 1.0] and m.ratios_b == pytest.approx([1.005, 1.2])  # both reached
+    assert pooled.step_time("a") == pytest.approx(0.6 / 40)
+    text = paired.table([m, n, pooled], "A", "B")
+    assert "| m | 3 | 2 | 3 | 1 | 1 | 1 |" in text
+
+
+def test_the_bootstrap_interval_is_seeded_and_holds_the_median():
+    from nspmr.evaluation.paired import bootstrap_median
+    values = [1.0 + 0.01 * k for k in range(50)]
+    lo, hi = bootstrap_median(values)
+    assert (lo, hi) == bootstrap_median(values)                  # the same seed, the same answer
+    assert lo <= statistics.median(values) <= hi and hi - lo < 0.2
+    assert all(math.isnan(x) for x in bootstrap_median([]))
+
+
+def test_report_paired_on_a_bench_database(tmp_path, capsys):
+    from nspmr.cli import main
+    db = str(tmp_path / "p.sqlite")
+    assert main(["bench", "--no-progress", "--db", db, "--scenario", "u-cup",
+                 "-p", "nspmr-m,dstar-lite:rays=8", "--workers", "1"]) == 0
+    capsys.readouterr()
+    assert main(["report", db, "--paired", "nspmr-m", "dstar-lite:rays=8"]) == 0
+    out = capsys.readouterr().out
+    assert "| u-cup | 1 | 1 | 1 |" in out
+    assert main(["report", db, "--paired", "nspmr-m", "nope"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith("error: --paired: no configuration 'nope'")
+
+
+@requires_movingai
+def test_72_rays_rejoin_the_lattice_along_their_own_lattice_rays():
+    """room-32-32-4 rows 97 and 124 with 72 rays: the rejoin after a flight once read ray k
+    of the 72 as if it were I(k+1) of the 8 and moved into a wall."""
+    import os
+    from helpers import DEV
+    m = os.path.join(DEV, "room-32-32-4.map")
+    s = os.path.join(DEV, "room-32-32-4-even-10.scen")
+    for row in (97, 124):
+        scen = nspmr.load_scenario(m, scen=s, row=row)
+        r = run(scen, rays=72)
+        assert r.status is nspmr.Status.REACHED, (row, r.message)
+        assert_collision_free(scen, r)

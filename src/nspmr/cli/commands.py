@@ -330,6 +330,17 @@ def _cmd_report(args) -> int:
         _check_output_file(args.csv, "--csv")
     if args.out and os.path.exists(args.out) and not os.path.isdir(args.out):
         raise UsageError(f"{args.out}: --out: exists and is not a directory")
+    if args.paired:
+        from nspmr.evaluation import paired as pr
+
+        runs = pr.load_runs(args.db)
+        for label in args.paired:
+            if label not in runs:
+                raise UsageError(f"--paired: no configuration {label!r} in {args.db} "
+                                 f"(known: {', '.join(sorted(runs))})")
+        a, b = args.paired
+        print(pr.table(pr.compare(runs[a], runs[b]), a, b))
+        return 0
     groups = rp.load_groups(args.db, args.name)
     text = rp.pivot(groups) if args.pivot else rp.table(groups)
     print(text)
