@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import math
-import os
 import warnings
 
 import numpy as np
@@ -15,7 +14,7 @@ import nspmr  # noqa: E402
 import nspmr.envs  # noqa: E402
 from nspmr.core.observation import Observation  # noqa: E402
 from nspmr.envs.navigate import NavigateEnv  # noqa: E402
-from helpers import DEV, DEV_PAIRS, collision_free, requires_movingai  # noqa: E402
+from helpers import DEV_PAIRS, collision_free, requires_movingai  # noqa: E402
 from gymnasium.utils.env_checker import check_env  # noqa: E402
 
 

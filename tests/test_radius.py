@@ -13,6 +13,7 @@ import shapely
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+import nspmr
 from nspmr.api import load_scenario, simulate
 from nspmr.cli import main
 from nspmr.core.errors import ScenarioError
@@ -261,3 +262,21 @@ def test_bench_sweeps_the_radius(tmp_path, capsys):
     assert main(["bench", "--scenario", "paper-1", "--planners", "bug2", "--radius", "50",
                  "--db", db, "--no-progress"]) == 2
     assert "closer than the robot's radius 50 m" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("value, needle", [
+    (-1, "negative"), (float("inf"), "finite"), ("x", "expected a number"), (2e6, "1e+06"),
+])
+def test_a_bad_robot_radius_is_refused_naming_the_key(value, needle):
+    from nspmr.scenarios.spec import scenario_from_dict
+
+    data = {"start": [0, 0], "goal": [5, 5], "obstacles": [], "robot": {"radius": value}}
+    with pytest.raises(nspmr.ScenarioError, match="robot.radius") as e:
+        scenario_from_dict(data, "t.yaml")
+    assert needle in str(e.value)
+
+
+@pytest.mark.parametrize("value", [-0.1, float("inf"), float("nan"), True, "0.1", 2e6])
+def test_simulate_refuses_a_bad_radius(value):
+    with pytest.raises(nspmr.InputError, match="radius"):
+        nspmr.simulate("paper-1", "bug2", radius=value)

@@ -118,7 +118,8 @@ def test_csv_has_experiment_sensor_seed_noise(tmp_path, capsys):
 
 
 def test_an_older_database_gains_the_new_columns(tmp_path):
-    """A database from before runs had a radius is read as it is and migrated when written."""
+    """A database from before runs had a radius (schema version 2) is read as it is and
+    migrated when written."""
     from nspmr.evaluation import bench as b
     from nspmr.evaluation.report import load_groups
 
@@ -127,6 +128,7 @@ def test_an_older_database_gains_the_new_columns(tmp_path):
     with sqlite3.connect(path) as c:
         c.execute("DROP TABLE trajectories")
         c.execute("ALTER TABLE runs DROP COLUMN radius")
+        c.execute("UPDATE meta SET value = '2' WHERE key = 'schema_version'")
     assert load_groups(path) == []
     with pytest.raises(Exception, match="no run 1"):
         tr.load_run(path, 1)

@@ -10,20 +10,34 @@ import sys
 
 from nspmr._version import __version__
 from nspmr.api import simulate
-from nspmr.cli.parser import UsageError, _load, _option, _positive_float
-from nspmr.planners import PLANNERS
+from nspmr.cli.parser import UsageError, _load, _positive_float
+from nspmr.planners import PLANNERS, PlannerConfig
 from nspmr.scenarios.spec import Scenario
 from nspmr.sim.result import Result
 
 
-def _planner_names(text: str) -> list[str]:
-    names = [n.strip() for n in text.split(",") if n.strip()]
-    if not names:
-        raise UsageError("--planners: give at least one planner name")
-    for n in names:
-        if n not in PLANNERS:
-            raise UsageError(f"--planner: unknown planner {n!r} (known: {', '.join(PLANNERS)})")
-    return names
+def _configs(text: str, flag: str = "--planners") -> list[PlannerConfig]:
+    """Comma-separated ``NAME`` or ``NAME:KEY=VALUE:...`` configurations, each checked."""
+    out = [PlannerConfig.parse(spec, flag) for spec in text.split(",") if spec.strip()]
+    if not out:
+        raise UsageError(f"{flag}: give at least one planner name")
+    if len(set(out)) < len(out):
+        raise UsageError(f"{flag}: the same configuration is given twice")
+    return out
+
+
+def _check_output_file(path: str, flag: str) -> None:
+    """An output file we can write, checked before any work: not a directory, in a
+    directory that exists and is writable, not an existing file we may not replace."""
+    if os.path.isdir(path):
+        raise UsageError(f"{path}: {flag}: is a directory; give a file name")
+    parent = os.path.dirname(os.path.abspath(path))
+    if not os.path.isdir(parent):
+        raise UsageError(f"{path}: {flag}: directory {parent} does not exist")
+    if os.path.exists(path) and not os.access(path, os.W_OK):
+        raise UsageError(f"{path}: {flag}: exists and is not writable")
+    if not os.path.exists(path) and not os.access(parent, os.W_OK):
+        raise UsageError(f"{path}: {flag}: directory {parent} is not writable")
 
 
 def _check_plot_path(path: str | None) -> None:
@@ -31,20 +45,12 @@ def _check_plot_path(path: str | None) -> None:
         return
     from matplotlib.backend_bases import FigureCanvasBase
 
+    _check_output_file(path, "--plot")
     ext = os.path.splitext(path)[1].lower().lstrip(".")
     supported = FigureCanvasBase.get_supported_filetypes()
     if ext not in supported:
         raise UsageError(f"{path}: --plot: unknown image extension {('.' + ext) if ext else '(none)'}"
                          f" (use one of: {', '.join('.' + e for e in sorted(supported))})")
-    parent = os.path.dirname(os.path.abspath(path))
-    if not os.path.isdir(parent):
-        raise UsageError(f"{path}: --plot: directory {parent} does not exist")
-
-
-def _planner_options(name: str) -> list[str]:
-    from dataclasses import fields
-
-    return [f.name for f in fields(PLANNERS[name]) if f.init and f.name not in ("step", "sensor_range")]
 
 
 def _noise(args):
@@ -57,6 +63,7 @@ def _noise(args):
 def _check_animation_path(path: str | None) -> None:
     if path is not None:
         from nspmr.viz.animate import check_path
+        _check_output_file(path, "--animate")
         check_path(path)
 
 
@@ -69,25 +76,15 @@ def _animate(args, scen: Scenario, results: list[Result]) -> None:
     print(f"wrote {args.animate} ({frames} frames)", file=sys.stderr)
 
 
-def _simulate(scen: Scenario, planner: str, args, inline: dict | None = None) -> Result:
-    """One run; ``inline`` holds the options of a ``NAME:KEY=VALUE`` spec, which
-    win over the ``--option`` ones."""
-    known = _planner_options(planner)
-    for key, _ in args.option:
-        if key not in known:
-            raise UsageError(f"--option {key}: {planner} has no such option "
-                             f"(its options: {', '.join(known)})")
+def _simulate(scen: Scenario, config: PlannerConfig, args) -> Result:
+    """One run; the options of a ``NAME:KEY=VALUE`` spec win over the ``--option`` ones."""
     noise = _noise(args)
-    options = {**dict(args.option), **(inline or {})}
-    try:
-        r = simulate(scen, planner, sensor_range=args.sensor_range, step=args.step,
-                     max_steps=args.max_steps, noise=noise,
-                     goal_tolerance=args.goal_tolerance, **options)
-    except (TypeError, ValueError) as e:
-        raise UsageError(f"{scen.source or scen.name}: {planner}: {e}") from None
-    if inline:
-        from nspmr.evaluation.report import config_label
-        r.planner = config_label(planner, json.dumps(inline), None)
+    full = config.with_text_options(args.option, "--option") if args.option else config
+    r = simulate(scen, full, sensor_range=args.sensor_range, step=args.step,
+                 max_steps=args.max_steps, noise=noise, goal_tolerance=args.goal_tolerance,
+                 timeout=args.timeout)
+    if config.options:
+        r.planner = config.label()
     return r
 
 
@@ -102,15 +99,14 @@ def _fmt(x: float, digits: int = 2) -> str:
     return f"{x:.{digits}f}" if math.isfinite(x) else "-"
 
 
-def _optimum_kind(scen: Scenario) -> str:
-    """How the reference optimum of ``scen`` is computed, in a few words."""
-    kind = ("A* over 8-connected cells, octile" if scen.grid is not None
-            else "visibility graph, zero clearance")
+def _optimum_kind(scen: Scenario, opt) -> str:
+    """How the reference optimum ``opt`` of ``scen`` was computed, in a few words: the
+    optimum's own ``method``, so the label cannot disagree with what was computed."""
+    kind = opt.method
     if scen.robot.radius > 0:
-        kind = (f"A* over the cells inflated by the robot radius {scen.robot.radius:g} m"
-                if scen.grid is not None else
-                f"visibility graph among obstacles grown by the robot radius "
-                f"{scen.robot.radius:g} m")
+        kind += (f", over the cells inflated by the robot radius {scen.robot.radius:g} m"
+                 if scen.grid is not None else
+                 f", among obstacles grown by the robot radius {scen.robot.radius:g} m")
     if scen.dynamic_obstacles:
         kind += ", moving obstacles left out"
     return kind
@@ -119,7 +115,7 @@ def _optimum_kind(scen: Scenario) -> str:
 def _cmd_run(args) -> int:
     from nspmr.evaluation.optimum import shortest_path
 
-    names = _planner_names(args.planner)
+    names = _configs(args.planner, "--planner")
     if len(names) != 1:
         raise UsageError("--planner: give one planner name (use 'nspmr compare' for several)")
     _check_plot_path(args.plot)
@@ -144,9 +140,9 @@ def _cmd_run(args) -> int:
         if opt.reachable:
             ratio = (f", this path {r.path_length / opt.length:.3f} x" if r.reached
                      and opt.length > 0 else "")
-            print(f"  optimum       {opt.length:.3f} m ({_optimum_kind(scen)}){ratio}")
+            print(f"  optimum       {opt.length:.3f} m ({_optimum_kind(scen, opt)}){ratio}")
         else:
-            print(f"  optimum       none: the goal cannot be reached ({_optimum_kind(scen)})")
+            print(f"  optimum       none: the goal cannot be reached ({_optimum_kind(scen, opt)})")
         print(f"  travel time   {r.travel_time_s:.3f} s at {r.speed:g} m/s")
         print(f"  steps         {r.steps}")
         print(f"  planning time {r.planning_time_s:.4f} s")
@@ -161,11 +157,11 @@ def _cmd_run(args) -> int:
 def _cmd_compare(args) -> int:
     from nspmr.evaluation.optimum import shortest_path
 
-    specs = _planner_specs(args.planners)
+    specs = _configs(args.planners)
     _check_plot_path(args.plot)
     _check_animation_path(args.animate)
     scen = _body(_load(args), args)
-    results = [_simulate(scen, n, args, inline) for n, inline in specs]
+    results = [_simulate(scen, c, args) for c in specs]
     if args.animate:
         _animate(args, scen, results)
     opt = shortest_path(scen)
@@ -182,7 +178,7 @@ def _cmd_compare(args) -> int:
             out.append(d)
         print(json.dumps(out))
         return 0
-    print(f"{scen.name}: shortest path {_fmt(opt.length)} m ({_optimum_kind(scen)})")
+    print(f"{scen.name}: shortest path {_fmt(opt.length)} m ({_optimum_kind(scen, opt)})")
     width = max(10, *(len(r.planner) for r in results))
     header = (f"{'planner':<{width}} {'status':<12} {'length (m)':>11} {'/ optimum':>10} "
               f"{'time (s)':>9} {'steps':>8} {'planning (s)':>13}")
@@ -203,27 +199,29 @@ def _cmd_optimal(args) -> int:
     if args.json:
         print(json.dumps({"scenario": scen.name, **sp.to_dict()}))
     elif sp.reachable:
-        print(f"{scen.name}: {sp.length:.4f} m ({_optimum_kind(scen)}), "
+        print(f"{scen.name}: {sp.length:.4f} m ({_optimum_kind(scen, sp)}), "
               f"{len(sp.points)} waypoints:")
         for x, y in sp.points:
             print(f"  {x:g} {y:g}")
     else:
-        print(f"{scen.name}: the goal cannot be reached ({_optimum_kind(scen)})")
+        print(f"{scen.name}: the goal cannot be reached ({_optimum_kind(scen, sp)})")
     return 0
 
 
 def _cmd_list(args) -> int:
-    from dataclasses import fields
-
+    from nspmr.planners.registry import ORIGINS, option_table, planner_version
     from nspmr.scenarios.catalogue import BUILTIN
 
     print("planners:")
     for name, cls in PLANNERS.items():
-        opts = [f"{f.name}={f.default!r}" for f in fields(cls)
-                if f.init and f.name not in ("step", "sensor_range")]
-        print(f"  {name:<10} {cls.reference}")
+        origin = ORIGINS.get(name, "registered")
+        where = "" if origin == "built-in" else f"  [{origin}]"
+        print(f"  {name:<10} {cls.reference}{where}")
+        opts = [f"{key}={default!r} ({kind})" for key, default, kind, _ in option_table(name)]
         if opts:
             print(f"  {'':<10} options: {', '.join(opts)}")
+        if origin != "built-in":
+            print(f"  {'':<10} version: {planner_version(name) or __version__}")
     print("scenarios:")
     for name, b in BUILTIN.items():
         print(f"  {name:<12} {b.description}")
@@ -238,9 +236,7 @@ def _cmd_scenario(args) -> int:
     if args.export is None:
         print(text, end="")
         return 0
-    parent = os.path.dirname(os.path.abspath(args.export))
-    if not os.path.isdir(parent):
-        raise UsageError(f"{args.export}: --export: directory {parent} does not exist")
+    _check_output_file(args.export, "--export")
     try:
         with open(args.export, "w", encoding="utf-8") as f:
             f.write(f"# exported by nspmr {__version__} from {scen.source or scen.name}\n")
@@ -274,54 +270,27 @@ def _cmd_reproduce(args) -> int:
     return 0
 
 
-def _planner_specs(text: str) -> list[tuple[str, dict]]:
-    """``name`` or ``name:key=value:key=value``, comma-separated."""
-    out = []
-    for spec in (p.strip() for p in text.split(",")):
-        if not spec:
-            continue
-        name, *items = spec.split(":")
-        _planner_names(name)
-        opts = {}
-        known = _planner_options(name)
-        for item in items:
-            key, value = _option(item)
-            if key not in known:
-                raise UsageError(f"--planners {spec}: {name} has no option {key} "
-                                 f"(its options: {', '.join(known)})")
-            opts[key] = value
-        out.append((name, opts))
-    if not out:
-        raise UsageError("--planners: give at least one planner name")
-    if len({json.dumps(c, sort_keys=True) for c in out}) < len(out):
-        raise UsageError("--planners: the same configuration is given twice")
-    return out
-
-
-def _bench_options(items: list[str], planners: list[str]) -> dict[str, dict]:
-    out: dict[str, dict] = {}
+def _bench_options(items: list[str], configs: list[PlannerConfig]) -> list[PlannerConfig]:
+    """``-o PLANNER.KEY=VALUE`` under each config of that planner (a config's own win)."""
+    by: dict[str, list[tuple[str, str]]] = {}
+    names = {c.name for c in configs}
     for item in items:
         name, dot, rest = item.partition(".")
         if not dot or name not in PLANNERS:
             raise UsageError(f"--option {item}: expected PLANNER.KEY=VALUE with a known planner")
-        if name not in planners:
+        if name not in names:
             raise UsageError(f"--option {item}: {name} is not among --planners")
-        key, value = _option(rest)
-        known = _planner_options(name)
-        if key not in known:
-            raise UsageError(f"--option {item}: {name} has no option {key} "
-                             f"(its options: {', '.join(known)})")
-        out.setdefault(name, {})[key] = value
-    return out
+        key, sep, value = rest.partition("=")
+        if not sep or not key.strip():
+            raise UsageError(f"--option {item}: expected PLANNER.KEY=VALUE")
+        by.setdefault(name, []).append((key.strip(), value))
+    return [c.with_text_options(by[c.name], "--option") if c.name in by else c for c in configs]
 
 
 def _cmd_bench(args) -> int:
     from nspmr.evaluation import bench as b
 
-    configs = _planner_specs(args.planners)
-    planners = [name for name, _ in configs]
-    options = _bench_options(args.option, planners)
-    configs = [(name, {**options.get(name, {}), **inline}) for name, inline in configs]
+    configs = _bench_options(args.option, _configs(args.planners))
     noises: list[dict | None] = [None]
     if args.noise:
         from nspmr.sim.noise import parse_noise
@@ -345,46 +314,62 @@ def _cmd_bench(args) -> int:
     if len(args.map) != len(args.scen):
         raise UsageError(f"--map and --scen go in pairs: got {len(args.map)} maps and "
                          f"{len(args.scen)} scenario files")
+    suites = [b.suite_tasks(su) for su in args.suite]        # the cheap checks first
     worlds = []
     for mp, sc in zip(args.map, args.scen):
         worlds += b.movingai_tasks(mp, sc, args.limit)
     for sc in args.scenario:
         worlds += b.scenario_tasks(sc)
-    for su in args.suite:
-        worlds += b.suite_tasks(su)
+    for su in suites:
+        worlds += su
     if not worlds:
         raise UsageError("nothing to run: give --map/--scen, --scenario or --suite")
     tasks = b.make_tasks(worlds, configs, ranges, args.max_steps, noises, args.seeds,
-                         radii=radii, trajectories=not args.no_trajectories)
+                         timeout=args.timeout, radii=radii,
+                         trajectories=not args.no_trajectories)
     if radii != [None]:                      # refuse a body that does not fit, before any run
-        for w in {(t.kind, t.source, t.scen, t.row, t.seed) for t in tasks}:
-            for rad in radii:
-                b.scenario_of(dict(zip(("kind", "source", "scen", "row", "seed"), w),
-                                   radius=rad))
-    from nspmr.planners import make_planner
-    for name, opts in configs:               # fail fast on a bad option value
-        try:
-            make_planner(name, **opts)
-        except (TypeError, ValueError) as e:
-            raise UsageError(f"--planners/--option: {name}: {e}") from None
-    store = b.Store(args.db)                 # check the database before any work
-    store.conn.close()
+        for w in {json.dumps(t.world_record, sort_keys=True) for t in tasks}:
+            b.scenario_of(json.loads(w))
+    for config in configs:                   # fail fast on a value the planner refuses
+        config.build(step=0.2, sensor_range=1.0)
+    b.Store(args.db).close()                 # check the database before any work
     print(f"bench {args.name}: {b.task_summary(tasks)} -> {args.db}", flush=True)
     counts = b.bench(args.db, tasks, name=args.name, workers=args.workers, dask=args.dask,
-                     command="nspmr " + " ".join(sys.argv[1:]), progress=not args.no_progress)
-    print(f"done: {counts['ran']} run now, {counts['skipped']} already stored, "
-          f"{counts['total']} in all")
+                     command="nspmr " + " ".join(getattr(args, "argv", sys.argv[1:])), progress=not args.no_progress,
+                     keep_timeouts=args.keep_timeouts)
+    line = f"done: {counts.ran} run now"
+    if counts.timeouts:
+        line += f" ({counts.timeouts} stopped by --timeout)"
+    line += f", {counts.skipped} already stored"
+    if counts.elsewhere:
+        line += f", {counts.elsewhere} being run by another process"
+    print(f"{line}, {counts.total} in all")
     return 0
 
 
 def _cmd_report(args) -> int:
     from nspmr.evaluation import report as rp
 
-    groups = rp.load_groups(args.db)
+    if args.csv:
+        _check_output_file(args.csv, "--csv")
+    if args.out and os.path.exists(args.out) and not os.path.isdir(args.out):
+        raise UsageError(f"{args.out}: --out: exists and is not a directory")
+    if args.paired:
+        from nspmr.evaluation import paired as pr
+
+        runs = pr.load_runs(args.db)
+        for label in args.paired:
+            if label not in runs:
+                raise UsageError(f"--paired: no configuration {label!r} in {args.db} "
+                                 f"(known: {', '.join(sorted(runs))})")
+        a, b = args.paired
+        print(pr.table(pr.compare(runs[a], runs[b]), a, b))
+        return 0
+    groups = rp.load_groups(args.db, args.name)
     text = rp.pivot(groups) if args.pivot else rp.table(groups)
     print(text)
     if args.csv:
-        n = rp.write_csv(args.db, args.csv)
+        n = rp.write_csv(args.db, args.csv, args.name)
         print(f"wrote {n} rows to {args.csv}")
     if args.html:
         from nspmr.evaluation.html import write_html

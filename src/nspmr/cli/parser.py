@@ -4,30 +4,76 @@ from __future__ import annotations
 
 import argparse
 import math
+import sys
 
 from nspmr._version import __version__
-from nspmr.api import load_scenario
+from nspmr.core.limits import MAX_COORDINATE, MIN_LENGTH
 from nspmr.planners import PLANNERS
 from nspmr.scenarios.spec import Scenario
+
+
+#: the ``--help`` epilog of ``run``, ``compare`` and ``bench``: every status, one line each
+STATUSES_EPILOG = """\
+statuses (how a run stopped; see docs/statuses.md):
+  reached         within the goal tolerance
+  unreachable     the planner's verdict, by the rule its source defines
+  gave_up         the planner stopped on a heuristic that proves nothing
+  step_limit      the --max-steps bound was hit
+  timeout         the --timeout wall-clock bound was hit
+  collision       a move would have touched an obstacle
+  invalid_action  the planner asked for a move that is not a legal move
+  error           the planner raised an exception or broke its own invariant
+  lost            with odometry noise: stopped where it wrongly believed the goal was"""
 
 
 class UsageError(Exception):
     """Bad command-line input: printed as one ``error:`` line, exit 2."""
 
 
+#: flags whose value may start with a minus sign: X,Y points (``--start -4,-4``)
+POINT_FLAGS = ("--start", "--goal")
+
+
+def join_negative_points(argv: list[str]) -> list[str]:
+    """``--start -4,-4`` as ``--start=-4,-4``: argparse would take ``-4,-4`` for a flag.
+
+    Only a value that follows a point flag, starts with ``-`` and holds a comma is
+    joined, so every other argument is read as before.
+    """
+    out: list[str] = []
+    i = 0
+    while i < len(argv):
+        tok = argv[i]
+        if tok in POINT_FLAGS and i + 1 < len(argv) and argv[i + 1].startswith("-") \
+                and "," in argv[i + 1]:
+            out.append(f"{tok}={argv[i + 1]}")
+            i += 2
+            continue
+        out.append(tok)
+        i += 1
+    return out
+
+
 class _Parser(argparse.ArgumentParser):
     def error(self, message: str) -> None:  # one line, exit 2
         raise UsageError(f"{message} (see '{self.prog} --help')")
 
+    def parse_known_args(self, args=None, namespace=None):
+        args = sys.argv[1:] if args is None else list(args)
+        return super().parse_known_args(join_negative_points(args), namespace)
 
-def _positive_float(flag: str):
+
+def _positive_float(flag: str, least: float = 0.0):
     def parse(text: str) -> float:
         try:
             v = float(text)
         except ValueError:
-            raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
+            raise argparse.ArgumentTypeError(f"expected a number, got {_short(text)}") from None
         if not math.isfinite(v) or v <= 0:
-            raise argparse.ArgumentTypeError(f"must be a positive finite number, got {text!r}")
+            raise argparse.ArgumentTypeError(f"must be a positive finite number, got "
+                                             f"{_short(text)}")
+        if v < least:
+            raise argparse.ArgumentTypeError(f"must be at least {least:g} m, got {_short(text)}")
         return v
     parse.__name__ = flag
     return parse
@@ -39,12 +85,22 @@ def _nonneg_float(flag: str):
             v = float(text)
         except ValueError:
             raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
-        if not math.isfinite(v) or v < 0:
-            raise argparse.ArgumentTypeError(f"must be zero or a positive finite number, "
-                                             f"got {text!r}")
+        if not math.isfinite(v) or v < 0 or v > MAX_COORDINATE:
+            raise argparse.ArgumentTypeError(f"must be zero or a positive finite number of at "
+                                             f"most {MAX_COORDINATE:g}, got {text!r}")
         return v
     parse.__name__ = flag
     return parse
+
+
+def _short(text: str, n: int = 60) -> str:
+    r = repr(text)
+    return r if len(r) <= n else r[:n - 3] + "..."
+
+
+def _length(flag: str):
+    """A positive length in metres of at least MIN_LENGTH (a step, a range, a resolution)."""
+    return _positive_float(flag, MIN_LENGTH)
 
 
 def _int_at_least(low: int):
@@ -65,19 +121,12 @@ _positive_int = _int_at_least(1)
 _nonneg_int = _int_at_least(0)
 
 
-def _option(text: str) -> tuple[str, object]:
+def _option(text: str) -> tuple[str, str]:
+    """``KEY=VALUE``; the value stays text until the planner's declared kind reads it."""
     key, sep, value = text.partition("=")
-    if not sep or not key:
+    if not sep or not key.strip():
         raise argparse.ArgumentTypeError(f"expected KEY=VALUE, got {text!r}")
-    low = value.lower()
-    if low in ("true", "false"):
-        return key, low == "true"
-    for cast in (int, float):
-        try:
-            return key, cast(value)
-        except ValueError:
-            pass
-    return key, value
+    return key.strip(), value
 
 
 def _point_arg(flag: str):
@@ -86,9 +135,12 @@ def _point_arg(flag: str):
         try:
             x, y = (float(v) for v in parts)
         except ValueError:
-            raise argparse.ArgumentTypeError(f"expected X,Y, got {text!r}") from None
+            raise argparse.ArgumentTypeError(f"expected X,Y, got {_short(text)}") from None
         if not (math.isfinite(x) and math.isfinite(y)):
-            raise argparse.ArgumentTypeError(f"must be finite, got {text!r}")
+            raise argparse.ArgumentTypeError(f"must be finite, got {_short(text)}")
+        if max(abs(x), abs(y)) > MAX_COORDINATE:
+            raise argparse.ArgumentTypeError(f"coordinates are limited to +-{MAX_COORDINATE:g}, "
+                                             f"got {_short(text)}")
         return (x, y)
     parse.__name__ = flag
     return parse
@@ -103,20 +155,22 @@ def _add_scenario_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("--scen", metavar="FILE.scen", help="a MovingAI scenario file (with --row)")
     p.add_argument("--row", type=_nonneg_int, metavar="K",
                    help="0-based row of --scen, counted after the version line")
-    p.add_argument("--resolution", type=_positive_float("--resolution"), metavar="M",
+    p.add_argument("--resolution", type=_length("--resolution"), metavar="M",
                    help="metres per pixel of a .png/.pgm map")
 
 
 def _load(args) -> Scenario:
+    from nspmr.api import load_scenario
+
     return load_scenario(args.scenario, start=args.start, goal=args.goal, scen=args.scen,
                          row=args.row, resolution=args.resolution)
 
 
 def _add_run_args(p: argparse.ArgumentParser) -> None:
     _add_scenario_args(p)
-    p.add_argument("--sensor-range", type=_positive_float("--sensor-range"), metavar="D",
+    p.add_argument("--sensor-range", type=_length("--sensor-range"), metavar="D",
                    help="range d of every ray in metres (default: the scenario's)")
-    p.add_argument("--step", type=_positive_float("--step"), metavar="DELTA",
+    p.add_argument("--step", type=_length("--step"), metavar="DELTA",
                    help="robot length delta in metres; NSPMR's lattice pitch is delta/2 "
                         "(default: the scenario's)")
     p.add_argument("--max-steps", type=_positive_int, metavar="N",
@@ -133,6 +187,9 @@ def _add_run_args(p: argparse.ArgumentParser) -> None:
                    help="the robot's radius in metres (nav2's robot_radius; e.g. 0.105 for a "
                    "TurtleBot3 Burger): obstacles grow by R, so every planner keeps its body "
                    "clear (default: the scenario's robot.radius, 0 for a point)")
+    p.add_argument("--timeout", type=_positive_float("--timeout"), metavar="SECONDS",
+                   help="wall-clock bound of each run; a run that passes it stops with status "
+                   "timeout (default: none)")
     p.add_argument("--goal-tolerance", type=_positive_float("--goal-tolerance"), metavar="M",
                    help="how near the goal counts as reached (default 1e-6 m; 0.25 m with "
                    "odometry noise)")
@@ -151,8 +208,9 @@ def build_parser() -> argparse.ArgumentParser:
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
 
     p = sub.add_parser("run", help="run one planner on one scenario",
-                       description="Run one planner on one scenario and report how it stopped: "
-                       "reached, unreachable, step_limit or collision.")
+                       description="Run one planner on one scenario and report how it stopped "
+                       "(its status, listed below).", epilog=STATUSES_EPILOG,
+                       formatter_class=argparse.RawDescriptionHelpFormatter)
     _add_run_args(p)
     p.add_argument("--planner", "-p", default="nspmr",
                    help=f"planner name: {', '.join(PLANNERS)} (default: nspmr)")
@@ -161,7 +219,8 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("compare", help="run several planners on one scenario (Fig. 11, Table 5)",
                        description="Run several planners on one scenario, print a table of "
                        "path lengths beside the true shortest path, and optionally overlay "
-                       "the trajectories like the paper's Fig. 11.")
+                       "the trajectories like the paper's Fig. 11.", epilog=STATUSES_EPILOG,
+                       formatter_class=argparse.RawDescriptionHelpFormatter)
     _add_run_args(p)
     p.add_argument("--planners", "-p", default=",".join(PLANNERS),
                    help="comma-separated planners, each NAME or NAME:KEY=VALUE:KEY=VALUE, e.g. "
@@ -196,8 +255,14 @@ def build_parser() -> argparse.ArgumentParser:
                        description="Run planners over maps and scenario files, built-in or "
                        "YAML scenarios and generated suites, at one or more sensor ranges, and "
                        "store every run in an SQLite database (experiments, planner_configs, "
-                       "runs). Runs are written as they finish; started again, a sweep skips "
-                       "what is stored. Local worker processes by default, or a Dask cluster.")
+                       "runs; schema version 2, a 0.1 database is migrated). Runs are stored "
+                       "per experiment (--name) as they finish; started again with the same "
+                       "--name, a sweep skips what that experiment holds. Tasks are claimed "
+                       "before they run, so two sweeps on one database share the work. Local "
+                       "worker processes (which exit with this process) by default, or a Dask "
+                       "cluster. See docs/benchmarks.md.",
+                       epilog=STATUSES_EPILOG,
+                       formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--map", action="append", default=[], metavar="FILE.map",
                    help="a MovingAI map (repeatable; each with the --scen at the same position)")
     p.add_argument("--scen", action="append", default=[], metavar="FILE.scen",
@@ -233,8 +298,16 @@ def build_parser() -> argparse.ArgumentParser:
                    help="take N rows spread evenly over each .scen file (every k-th row)")
     p.add_argument("--max-steps", type=_positive_int, metavar="N", help="safety bound per run")
     p.add_argument("--db", required=True, metavar="FILE.sqlite", help="the results database")
-    p.add_argument("--name", default="bench", help="experiment name (default: bench); the "
-                   "same name resumes the same experiment")
+    p.add_argument("--name", default="bench", help="experiment name (default: bench). "
+                   "Experiments are separate: runs are stored per experiment, and another name "
+                   "runs everything again. Started again with the same name, a sweep resumes "
+                   "that experiment (it keeps its first command and records the resume), "
+                   "and two sweeps of one name on one database share the work")
+    p.add_argument("--timeout", type=_positive_float("--timeout"), metavar="SECONDS",
+                   help="wall-clock bound of each run; a run stopped by it is stored with status "
+                   "'timeout', reported apart, and run again on resume")
+    p.add_argument("--keep-timeouts", action="store_true",
+                   help="on resume, keep the stored 'timeout' runs instead of running them again")
     p.add_argument("--workers", type=_positive_int, metavar="N",
                    help="local worker processes, or Dask LocalCluster workers (default: cores)")
     p.add_argument("--dask", metavar="ADDRESS|local",
@@ -247,8 +320,13 @@ def build_parser() -> argparse.ArgumentParser:
                        "maps: success rate (goals reached, plus correct 'unreachable' verdicts "
                        "on worlds the reference planner labelled unreachable), median and 90th "
                        "percentile of path length / optimum over the successful runs, failures "
-                       "by status, and the median planning time per step.")
+                       "by status, runs stopped by 'bench --timeout' in a column of their own, "
+                       "and the median planning time per step. Every experiment of the "
+                       "database (labelled EXPERIMENT/CONFIG when there are several), or one "
+                       "with --name.")
     p.add_argument("db", metavar="DB", help="a database written by 'nspmr bench'")
+    p.add_argument("--name", metavar="NAME", help="report only this experiment (default: all, "
+                   "each labelled by its experiment when there are several)")
     p.add_argument("--out", metavar="DIR", help="write report.md, lengths.png and success.png here")
     p.add_argument("--csv", metavar="FILE", help="write one CSV row per run")
     p.add_argument("--html", metavar="DIR",
@@ -258,6 +336,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--pivot", action="store_true",
                    help="one row per map, one column per planner: success rate / median "
                    "length / optimum (a single run: its length / optimum, or its status)")
+    p.add_argument("--paired", nargs=2, metavar=("A", "B"),
+                   help="compare two planner configurations row by row: wins, ties (within "
+                   "1 %%), losses per map and a bootstrap 95 %% interval of each median")
 
     p = sub.add_parser("show", help="draw a run stored by 'nspmr bench', without running it",
                        description="Print a stored run (from its trajectory in the bench "

@@ -61,6 +61,10 @@ module decides as follows (each decision is tested in ``tests/test_distbug.py``)
   Each broken promise lowers the bar by more than Step and each kept one
   brings the hit points Step/2 nearer T, so the run still always ends (with
   ``reached`` or ``unreachable``, never by the step limit).
+* Stops.  Step 2c is the source's verdict, ``unreachable``.  A follower that
+  starts on a lattice point with no free neighbour (boxed in closer than the
+  standoff) cannot follow at all; that proves nothing about T, so the
+  planner gives up (``gave_up``).
 """
 
 from __future__ import annotations
@@ -68,6 +72,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+from nspmr.planners.options import option
 from nspmr.core.observation import Observation, Point, SensorConfig
 from .base import Action
 from .boundary import BoundaryFollowingPlanner, dense_ring, free_clearance, free_travel
@@ -78,7 +83,8 @@ class DistBug(BoundaryFollowingPlanner):
     name = "distbug"
     reference = "Kamon & Rivlin 1997, DistBug"
 
-    leave_step: float | None = None   # Step of condition 2b (m); None: min(step, standoff)
+    leave_step: float | None = option(None, kind="float", low=0.0, low_open=True,
+                                      doc="Step of condition 2b (m); None: min(step, standoff)")
 
     def __post_init__(self) -> None:
         super().__post_init__()
@@ -129,7 +135,7 @@ class DistBug(BoundaryFollowingPlanner):
             return Action.move_to(q)
         if self.follower.closed_at is None:
             return Action.give_up("boundary following is stuck: no free ray")
-        return Action.give_up("step 2c: back at the hit point; no leaving condition held "
+        return Action.declare_unreachable("step 2c: back at the hit point; no leaving condition held "
                               "on the whole loop")
 
     def _hit(self, obs: Observation) -> None:

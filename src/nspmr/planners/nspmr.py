@@ -38,8 +38,11 @@ Where the paper is silent or inconsistent, this module decides as follows
   point it leaves dead and never moves forward into a dead point again.
 * Exhaustion: when rule III would step back past the start, every lattice
   move reachable from the start has been tried and the answer is
-  ``unreachable``.  Rules II and III make the motion a depth-first search of
-  the lattice, so in a bounded world this verdict is exact on the lattice.
+  ``unreachable`` (:meth:`Action.declare_unreachable`).  Rules II and III make
+  the motion a depth-first search of the lattice, so in a bounded world this
+  verdict is exact on the lattice.  With rule III disabled (an ablation), a
+  robot with no valid direction left stops without having searched
+  everything: that proves nothing, and the answer is ``gave_up``.
 * The goal is usually off the lattice: when it lies within one diagonal step
   and the ray towards it is free, the robot moves straight onto it.
 
@@ -48,7 +51,8 @@ the paper's).  The paper says NSPMR works "in static and dynamic
 environments" but never says how its memory ages.  With ``forget_after`` = T
 seconds: when the search is exhausted the robot waits T, forgets every rule
 II and III mark and searches again from where it stands (a dead point may
-have opened), giving up after ``retries`` searches; and when something has
+have opened), giving up after ``retries`` searches (``gave_up``: in a changing
+world an exhausted search proves nothing about later); and when something has
 moved into its way back (rule III), it waits T/10 and looks again.  Only
 used directions and dead points are remembered, never blocked directions, so
 a direction that was blocked earlier is tried again as soon as it is free.
@@ -63,13 +67,11 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+from nspmr.planners.options import option
 from nspmr.core.observation import Observation, Point, SensorConfig
+from ._lattice import ANGLES, DI, DJ  # direction k: offset (DI[k], DJ[k]) at k * 45 deg
 from .base import Action, Planner
 
-# direction k: lattice offset (DI[k], DJ[k]) at angle k * 45 deg
-DI = (1, 1, 0, -1, -1, -1, 0, 1)
-DJ = (0, 1, 1, 1, 0, -1, -1, -1)
-ANGLES = tuple(k * math.pi / 4 for k in range(8))
 _EPS = 1e-9
 _TWO_PI = 2.0 * math.pi
 
@@ -93,17 +95,19 @@ class NSPMR(Planner):
     name = "nspmr"
     reference = "Nguyen & Le, NSPMR, sec. 4.1 (Eqs. 2-4, Table 1, rules I-III)"
 
-    rule_i: bool = True
-    rule_ii: bool = True
-    rule_iii: bool = True
-    literal_eq3: bool = False
+    rule_i: bool = option(True, doc="rule I: prefer the goal direction (Eq. 4)")
+    rule_ii: bool = option(True, doc="rule II: mark lattice points left behind")
+    rule_iii: bool = option(True, doc="rule III: mark dead ends")
+    literal_eq3: bool = option(False, doc="Eq. 3 as printed")
     #: changing worlds (not in the paper, off by default): seconds after which an
     #: exhausted search forgets its rule II and III marks and starts again
-    forget_after: float | None = None
-    retries: int = 10
+    forget_after: float | None = option(None, kind="float", low=0.0, low_open=True,
+                                        doc="seconds; none: never forget")
+    retries: int = option(10, low=0, high=10**12, doc="searches after forgetting")
     #: changing worlds (off by default): within this distance of an obstacle, look
     #: twice (wait one step's time) before moving, and avoid rays that shrank
-    caution: float | None = None
+    caution: float | None = option(None, kind="float", low=0.0, low_open=True,
+                                   doc="m; none: no caution")
 
     def __post_init__(self) -> None:
         super().__post_init__()
@@ -254,7 +258,7 @@ class NSPMR(Planner):
         reason = ("rule III would step back past the start: every lattice direction "
                   "reachable from the start has been tried")
         if self.forget_after is None:
-            return Action.give_up(reason)
+            return Action.declare_unreachable(reason)
         # a changing world: wait, forget the marks, and search again from here
         if self.searches > self.retries:
             return Action.give_up(f"{reason}, in {self.searches} searches "
