@@ -19,18 +19,40 @@ types) < ``world`` < ``planners`` < ``sim`` < ``scenarios`` < ``api`` <
 from __future__ import annotations
 
 
+import importlib
+
 from nspmr import _moved
 from nspmr._version import __version__
-from nspmr.api import default_max_steps, load_scenario, simulate
-from nspmr.core import (Action, InputError, NspmrError, Observation, OptionError, PlannerError,
-                        ScenarioError, SensorConfig, Status)
-from nspmr.planners import PLANNERS, Planner, PlannerConfig, make_planner, register_planner
-from nspmr.planners.registry import load_plugins as _load_plugins
-from nspmr.scenarios.spec import Scenario
-from nspmr.sim.result import Result
-from nspmr.world.polygon import PolygonWorld
 
 _moved.install()
+
+#: public name -> the module that defines it, imported on first use (module ``__getattr__``,
+#: PEP 562) so that ``import nspmr`` and ``nspmr --help`` load neither numba nor matplotlib.
+#: The planners of installed plugins (entry-point group ``nspmr.planners``) are registered
+#: when :mod:`nspmr.planners` is first imported.
+_LAZY = {
+    "load_scenario": "nspmr.api", "simulate": "nspmr.api", "default_max_steps": "nspmr.api",
+    "Action": "nspmr.core", "InputError": "nspmr.core", "NspmrError": "nspmr.core",
+    "Observation": "nspmr.core", "OptionError": "nspmr.core", "PlannerError": "nspmr.core",
+    "ScenarioError": "nspmr.core", "SensorConfig": "nspmr.core", "Status": "nspmr.core",
+    "PLANNERS": "nspmr.planners", "Planner": "nspmr.planners", "make_planner": "nspmr.planners",
+    "PlannerConfig": "nspmr.planners", "register_planner": "nspmr.planners",
+    "Scenario": "nspmr.scenarios.spec", "Result": "nspmr.sim.result",
+    "PolygonWorld": "nspmr.world.polygon",
+}
+
+
+def __getattr__(name: str):
+    module = _LAZY.get(name)
+    if module is None:
+        raise AttributeError(f"module 'nspmr' has no attribute {name!r}")
+    value = getattr(importlib.import_module(module), name)
+    globals()[name] = value
+    return value
+
+
+def __dir__() -> list[str]:
+    return sorted(set(globals()) | set(_LAZY))
 
 
 def check_planner(cls, **kwargs):
@@ -40,10 +62,6 @@ def check_planner(cls, **kwargs):
 
     return check(cls, **kwargs)
 
-
-# the planners of installed plugins (entry-point group "nspmr.planners"); last, so that a
-# plugin may import anything from nspmr
-_load_plugins()
 
 __all__ = [
     "__version__", "load_scenario", "simulate", "default_max_steps", "Scenario", "ScenarioError",

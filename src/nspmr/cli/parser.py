@@ -9,7 +9,10 @@ import sys
 from nspmr._version import __version__
 from nspmr.core.limits import MAX_COORDINATE, MIN_LENGTH
 from nspmr.planners import PLANNERS
-from nspmr.scenarios.spec import Scenario
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    from nspmr.scenarios.spec import Scenario
 
 
 #: the ``--help`` epilog of ``run``, ``compare`` and ``bench``: every status, one line each

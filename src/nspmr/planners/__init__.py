@@ -29,6 +29,9 @@ from . import registry as _registry
 
 _registry._register_builtin(NSPMR, NSPMRM, Bug1, Bug2, TangentBug, DistBug, VisBug, PointBug,
                             Fuzzy, DStarLite)
+# the planners of installed plugins (entry-point group "nspmr.planners"); last, so that a
+# plugin may import anything from nspmr.planners
+load_plugins()
 
 __all__ = ["Action", "Event", "Planner", "PLANNERS", "PlannerConfig", "make_planner",
            "register_planner", "get_planner", "load_plugins", "planner_version", "option",
