@@ -7,17 +7,15 @@ from __future__ import annotations
 
 import math
 
-from .._lattice import ANGLES, DI, DJ  # noqa: F401  (ANGLES: for the planner)
-
-SQRT2 = math.sqrt(2.0)
-INF = math.inf
+# the lattice directions, their lengths and the octile distance in its two units, from the
+# one lattice module (ANGLES, SQRT2, LEN, INF: re-exported for the planner)
+from .._lattice import ANGLES, AXIS, COST, DI, DIAG, DJ, SQRT2, octile, octile_cost  # noqa: F401
+from .._lattice import LENGTH as LEN
+from .._search import INF  # noqa: F401
 _TWO_PI = 2.0 * math.pi
-#: lengths of the 8 lattice moves in lattice units (one unit = the pitch delta/2)
-LEN = tuple(SQRT2 if k % 2 else 1.0 for k in range(8))
 # The search counts in exact integers, micro lattice units, so that its keys tie exactly
 # where they should (float round-off in D* Lite's key comparisons loses repairs).
-AXIS, DIAG = 1_000_000, 1_414_214          # DIAG >= sqrt(2) * AXIS: octile stays a norm
-COST = tuple(DIAG if k % 2 else AXIS for k in range(8))
+# (AXIS, DIAG = 1_000_000, 1_414_214 in _lattice: DIAG >= sqrt(2) * AXIS, octile stays a norm)
 #: a reading must exceed an edge's far end by this much (lattice units) to call it free
 TOL = 1e-7
 
@@ -42,17 +40,6 @@ def edge_key(n: int, k: int) -> int:
     if k < 4:
         return n * 4 + k
     return (n + DN[k]) * 4 + (k - 4)
-
-
-def octile_cost(di: int, dj: int) -> int:
-    """The octile distance in the search's integer unit."""
-    di, dj = abs(di), abs(dj)
-    return AXIS * (di + dj) + (DIAG - 2 * AXIS) * min(di, dj)
-
-
-def octile(di: float, dj: float) -> float:
-    di, dj = abs(di), abs(dj)
-    return max(di, dj) + (SQRT2 - 1.0) * min(di, dj)
 
 
 #: OPEN_DIRS[mask]: the directions k whose bit is clear in an 8-bit mask of blocked edges
