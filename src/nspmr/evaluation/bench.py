@@ -862,7 +862,10 @@ def _bench(store: Store, tasks, name, workers, dask, command, progress, keep_tim
     runner = (_Dask(dask, workers) if dask else _Local(workers)) if pending else None
     queue: Iterator[Task] = iter(pending)
     in_flight: dict = {}
-    window = 2 * workers
+    # tasks claimed and handed out ahead: a Dask task's round trip (scheduler, pickling) is
+    # long beside a short run, so a Dask cluster gets a deeper window to keep workers busy
+    # (benchmarks/dask_scaling.py measures it)
+    window = (16 if dask else 2) * workers
     finished = False
     try:
         while True:
