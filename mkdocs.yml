@@ -89,7 +89,6 @@ nav:
       - Statuses: statuses.md
       - Bad input: bad-input.md
       - Plugins: plugins.md
-      - Viewer and HTML report: viewer.md
   - Inside:
       - Architecture: architecture.md
       - Search core: search.md
