@@ -153,3 +153,16 @@ def random_traps(seed: int) -> list[Scenario]:
     worlds += [triangles(16, seed=rng.randint(0, 10**6))]
     worlds += [random_polygons(25, seed=rng.randint(0, 10**6), density=0.15)]
     return worlds
+
+
+#: a small valid scenario file (a box between start and goal) for the CLI and bad-input tests
+BOX_YAML = """\
+name: box
+start: [0, 0]
+goal: [6, 0]
+bounds: [[-3, -4], [9, 4]]
+obstacles:
+  - [[2, -1], [3, -1], [3, 1], [2, 1]]
+robot: {step: 0.2, speed: 10}
+sensor: {rays: 8, range: 1.0}
+"""

@@ -9,16 +9,9 @@ import pytest
 
 from nspmr.cli import main
 
-GOOD = """\
-name: box
-start: [0, 0]
-goal: [6, 0]
-bounds: [[-3, -4], [9, 4]]
-obstacles:
-  - [[2, -1], [3, -1], [3, 1], [2, 1]]
-robot: {step: 0.2, speed: 10}
-sensor: {rays: 8, range: 1.0}
-"""
+from helpers import BOX_YAML  # noqa: E402
+
+GOOD = BOX_YAML
 
 
 def run(argv, capsys):

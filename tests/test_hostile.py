@@ -13,20 +13,13 @@ import pytest
 
 import nspmr
 from nspmr.cli import main
+
+from helpers import BOX_YAML  # noqa: E402
 from nspmr.core.errors import InputError
 from nspmr.core.limits import MAX_CELLS, MAX_SWEPT_TESTS
 
 BIG = "9" * 400                       # a 400-digit integer
-BOX = """\
-name: box
-start: [0, 0]
-goal: [6, 0]
-bounds: [[-3, -4], [9, 4]]
-obstacles:
-  - [[2, -1], [3, -1], [3, 1], [2, 1]]
-robot: {step: 0.2, speed: 10}
-sensor: {rays: 8, range: 1.0}
-"""
+BOX = BOX_YAML
 # a "billion laughs" value: 9^10 leaves from ~600 bytes, all inside the one value
 LAUGHS = "[&l0 [1, 1, 1, 1, 1, 1, 1, 1, 1], " + ", ".join(
     f"&l{i} [" + ", ".join([f"*l{i - 1}"] * 9) + "]" for i in range(1, 10)) + "]"

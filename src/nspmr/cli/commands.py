@@ -95,6 +95,15 @@ def _body(scen: Scenario, args) -> Scenario:
     return scen.with_overrides(radius=args.radius)
 
 
+def _print_provenance(r: Result, scen: Scenario) -> None:
+    """The last lines of a run's summary: the sensor, the robot's body, the planner's note."""
+    print(f"  sensor        {r.sensor.rays} rays, range {r.sensor.range:g} m")
+    if scen.robot.radius > 0:
+        print(f"  robot radius  {scen.robot.radius:g} m (obstacles grown by it)")
+    if r.message:
+        print(f"  note          {r.message}")
+
+
 def _fmt(x: float, digits: int = 2) -> str:
     return f"{x:.{digits}f}" if math.isfinite(x) else "-"
 
@@ -146,11 +155,7 @@ def _cmd_run(args) -> int:
         print(f"  travel time   {r.travel_time_s:.3f} s at {r.speed:g} m/s")
         print(f"  steps         {r.steps}")
         print(f"  planning time {r.planning_time_s:.4f} s")
-        print(f"  sensor        {r.sensor.rays} rays, range {r.sensor.range:g} m")
-        if scen.robot.radius > 0:
-            print(f"  robot radius  {scen.robot.radius:g} m (obstacles grown by it)")
-        if r.message:
-            print(f"  note          {r.message}")
+        _print_provenance(r, scen)
     return 0
 
 
@@ -411,11 +416,7 @@ def _cmd_show(args) -> int:
         print(f"run {args.run_id}: {r.planner} on {r.scenario}: {r.status}")
         print(f"  path length   {r.path_length:.3f} m")
         print(f"  steps         {r.steps} ({len(r.trajectory)} points stored)")
-        print(f"  sensor        {r.sensor.rays} rays, range {r.sensor.range:g} m")
-        if scen.robot.radius > 0:
-            print(f"  robot radius  {scen.robot.radius:g} m (obstacles grown by it)")
-        if r.message:
-            print(f"  note          {r.message}")
+        _print_provenance(r, scen)
     return 0
 
 
