@@ -64,13 +64,25 @@ def pairs(rays_list=(8, 72)) -> list[tuple[str, str, int]]:
     return out
 
 
-def planners_arg() -> str:
-    labels = []
+def labels() -> list[str]:
+    out = []
     for a, b, _ in pairs():
         for x in (a, b):
-            if x not in labels:
-                labels.append(x)
-    return ",".join(labels)
+            if x not in out:
+                out.append(x)
+    return out
+
+
+def planners_arg(only: str | None = None) -> str:
+    """The -p list of the sweep: every label, or those of ``only`` (comma-separated)."""
+    every = labels()
+    if only is None:
+        return ",".join(every)
+    chosen = [x.strip() for x in only.split(",") if x.strip()]
+    unknown = [x for x in chosen if x not in every]
+    if unknown:
+        raise SystemExit(f"error: --planners: {', '.join(unknown)} not among {', '.join(every)}")
+    return ",".join(chosen)
 
 
 def statuses(db: str) -> dict[str, dict[str, dict[str, int]]]:
@@ -201,9 +213,14 @@ def main(argv=None) -> int:
     ap.add_argument("--quick", action="store_true",
                     help="10 rows per map and 10 worlds per suite")
     ap.add_argument("--workers", type=int, default=None)
+    ap.add_argument("--timeout", type=float, default=900.0, metavar="S",
+                    help="wall-clock bound of each run (status timeout; default 900 s)")
     ap.add_argument("--maps", default=os.environ.get(
         "NSPMR_MOVINGAI_DIR", os.path.join(os.path.dirname(__file__), "..", "..", "shared",
                                            "maps", "movingai")))
+    ap.add_argument("--planners", default=None, metavar="LABELS",
+                    help="run only these of the labels (comma-separated), e.g. the baselines "
+                    "first and nspmr-m later into the same database (a resume)")
     ap.add_argument("--report-only", action="store_true",
                     help="print the tables of an existing database")
     args = ap.parse_args(argv)
@@ -214,7 +231,7 @@ def main(argv=None) -> int:
         sizes = {k: args.suite_size for k in sizes}
     if not args.report_only:
         os.makedirs(os.path.dirname(os.path.abspath(args.db)), exist_ok=True)
-        cmd = ["bench", "--no-progress", "--db", args.db, "--name", NAME, "-p", planners_arg(),
+        cmd = ["bench", "--no-progress", "--db", args.db, "--name", NAME, "-p", planners_arg(args.planners),
                "--limit", str(args.rows_per_map)]
         found = dev_maps(args.maps)
         if not found:
@@ -226,6 +243,7 @@ def main(argv=None) -> int:
             cmd += ["--scenario", s]
         for kind in SUITES:
             cmd += ["--suite", f"{kind}:{sizes[kind]}:1"]
+        cmd += ["--timeout", str(args.timeout)]
         if args.workers:
             cmd += ["--workers", str(args.workers)]
         rc = nspmr_main(cmd)

@@ -8,7 +8,7 @@ from hypothesis import strategies as st
 
 import nspmr
 from nspmr.planners import PLANNERS
-from nspmr.planners._field_dstar import PAIRS, FieldDStar
+from nspmr.planners.field_dstar import ALPHA, PAIRS, FieldDStar
 from nspmr.planners.dstar_lite import AXIS, DIAG, DN, INF
 from nspmr.planners.dstar_lite import vertex as V
 from nspmr.world.maps import load_movingai_scen
@@ -18,10 +18,43 @@ from helpers import DEV_PAIRS, assert_collision_free, requires_movingai
 REACHED = nspmr.Status.REACHED
 
 
-def test_field_dstar_is_not_registered_yet():
-    """Not in PLANNERS until it is fast enough for paper-1 (see docs/search.md): every
-    registered planner runs paper-1 in the tests."""
-    assert "field-dstar" not in PLANNERS and FieldDStar.name == "field-dstar"
+def test_field_dstar_is_registered_as_a_baseline():
+    assert PLANNERS["field-dstar"] is FieldDStar
+    assert nspmr.make_planner("field-dstar:rays=8").rays == 8
+
+
+def test_the_heuristic_is_scaled_so_that_keys_stay_monotone():
+    """The docstring's bound: 1 - 2 ALPHA must stay positive (0.1 cell with 0.45)."""
+    assert 0 < ALPHA < 0.5
+    p = FieldDStar(step=0.2, sensor_range=1.0)
+    p.reset((0.0, 0.0), (5.0, 5.0))
+    assert p.h(V(0, 0), V(3, 4)) == math.floor(AXIS * ALPHA * 5.0)
+    assert p.h(V(0, 0), V(0, 0)) == 0
+
+
+@settings(max_examples=80, deadline=None)
+@given(st.lists(st.integers(0, 6 * AXIS), min_size=8, max_size=8),
+       st.integers(-40, 40), st.integers(-40, 40))
+def test_a_lowered_rhs_never_gets_a_key_below_the_expanded_vertex(gs, si, sj):
+    """Monotone keys (the docstring's proof): for any g values around s, the rhs through
+    a neighbour u, with u's g as the lower bound of every other neighbour's, has a key no
+    smaller than u's own."""
+    p = FieldDStar(step=0.2, sensor_range=1.0)
+    p.reset((si * 0.1, sj * 0.1), (9.0, 9.0))
+    p.box = (-60, -60, 60, 60)
+    s = V(0, 0)
+    for k, d in enumerate(DN):
+        p.g[s + d] = gs[k]
+    for ka, kd in PAIRS:
+        v, _ = p.compute_cost(s, ka, kd)
+        if v == INF:
+            continue
+        p.rhs[s] = v
+        # the end of the pair the value leans on with the lower key is the one expanded last
+        # in a monotone order: the key of s is not below the smaller of the two keys'
+        k_s = p.calculate_key(s)[0]
+        ends = [p.g[s + DN[k]] + p.h(p.s_start, s + DN[k]) + p.k_m for k in (ka, kd)]
+        assert k_s >= min(ends)
 
 
 @settings(max_examples=60)

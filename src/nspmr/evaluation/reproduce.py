@@ -43,7 +43,8 @@ PAPER_TABLE6 = {"d < 2": 134.6, "d = 10": 96.8, "d > 20": 78.21,
 RANGES = (1.0, 1.5, 2.0, 5.0, 10.0, 20.0, 25.0)
 #: rows that are not the paper's: marked as such in the report
 NOT_IN_PAPER = {"nspmr-m": "ours: NSPMR with memory, not the paper's",
-                "dstar-lite": "baseline, not in the paper"}
+                "dstar-lite": "baseline, not in the paper",
+                "field-dstar": "baseline, not in the paper"}
 FIG12_RANGES = (1.5, 10.0, 25.0)
 
 

@@ -15,6 +15,7 @@ from .bug1 import Bug1
 from .bug2 import Bug2
 from .distbug import DistBug
 from .dstar_lite import DStarLite
+from .field_dstar import FieldDStar
 from .fuzzy import Fuzzy
 from .nspmr import NSPMR
 from .nspmr_m import NSPMRM
@@ -28,7 +29,7 @@ from .visbug import VisBug
 from . import registry as _registry
 
 _registry._register_builtin(NSPMR, NSPMRM, Bug1, Bug2, TangentBug, DistBug, VisBug, PointBug,
-                            Fuzzy, DStarLite)
+                            Fuzzy, DStarLite, FieldDStar)
 # the planners of installed plugins (entry-point group "nspmr.planners"); last, so that a
 # plugin may import anything from nspmr.planners
 load_plugins()
@@ -36,4 +37,5 @@ load_plugins()
 __all__ = ["Action", "Event", "Planner", "PLANNERS", "PlannerConfig", "make_planner",
            "register_planner", "get_planner", "load_plugins", "planner_version", "option",
            "OptionSpec", "MAX_RAYS", "ENTRY_POINT_GROUP", "NSPMR", "NSPMRM", "Bug1", "Bug2",
-           "TangentBug", "DistBug", "VisBug", "PointBug", "Fuzzy", "DStarLite"]
+           "TangentBug", "DistBug", "VisBug", "PointBug", "Fuzzy", "DStarLite",
+           "FieldDStar"]

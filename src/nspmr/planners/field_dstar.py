@@ -1,12 +1,5 @@
 """Field D* (Ferguson & Stentz): D* Lite's incremental keys with interpolated, any-angle costs.
 
-Status: private and not registered in ``PLANNERS`` (so not in ``nspmr list``, ``bench``
-or ``reproduce``) until it is faster: on ``paper-1`` (a 254 x 254-cell search box) it
-made 52 steps in 228,000 expansions, and on the unreachable ``corridor`` it took 15.6 s
-of CPU time against D* Lite's 0.1 s (interpolated g values rise in small increments
-when a region is cut off, so the under-consistent repair takes many rounds).  Use it
-from Python: ``nspmr.simulate(scenario, FieldDStar(step=..., sensor_range=...))``.
-
 Source: D. Ferguson and A. Stentz, "The Field D* algorithm for improved path planning
 and replanning in uniform and non-uniform cost environments", Journal of Field Robotics
 23(2) (2006) 79-101 (Fig. 5 ``ComputeCost``, Fig. 6 the algorithm, sec. 4 path
@@ -45,10 +38,30 @@ neighbouring square b does not arise: with unit costs, going along b is never ch
 than cutting across c.)  rhs(s) = min over the 8 pairs of consecutive neighbours.
 
 Keys and units.  Costs are in integer micro-cells like ``dstar-lite``'s (an interpolated
-cost is rounded to the nearest unit), so keys compare exactly.  Decision: the heuristic
-is the Euclidean distance (times 1 - 1e-6, floored), not the octile one, which is not a
-lower bound of any-angle costs; the last edge to the goal point costs its Euclidean
-length too.  The goal distance via the goal cells is as in ``dstar-lite``.
+cost is rounded to the nearest unit), so keys compare exactly.  The last edge to the goal
+point costs its Euclidean length.  The goal distance via the goal cells is as in
+``dstar-lite``.
+
+The heuristic (decision, measured): h = ALPHA x the Euclidean distance, ALPHA = 0.45,
+not the plain Euclidean distance.  The octile distance is not a lower bound of any-angle
+costs, and the Euclidean one, though a lower bound, is not *consistent* with interpolated
+costs: an rhs set through a point z inside an edge gets a key that can be below the keys
+of both of the edge's ends (the Euclidean distance is convex, so h(z) lies below the
+interpolation of h), by up to half a cell next to the robot and 1/(8 D) cells at D cells
+from it.  Vertices then re-enter U with keys below the ones already expanded, and waves of
+rhs decreases of a few micro-cells each run through the whole search: with the plain
+Euclidean heuristic, ``paper-1``'s first 60 steps took 3.7 million expansions and 102 s
+of CPU (one vertex was expanded 2,663 times, its g falling by 1 to 900 micro-cells each
+time), and the unreachable ``corridor`` 15.6 s.  With h scaled by ALPHA <= 1/2 the keys
+are monotone: when an expanded u lowers rhs(s), key(s) - key(u) is at least, in cells,
+1 - ALPHA (s's side to u), sqrt 2 (1 - ALPHA) (its diagonal to u),
+sqrt(1 - f^2) - ALPHA >= 1/sqrt 2 - ALPHA (u the higher end of an interpolated edge,
+f = g(u) - g(other) < 1/sqrt 2, else the move is the plain diagonal) or
+1 - 2 ALPHA (u the lower, diagonal end: (1 - ALPHA)|s z| + (1 - y)(f - ALPHA) with
+|s z| >= 1); 0.45 leaves 0.1 cell, far above the rounding.  So each vertex is expanded
+at most twice per search, as in D* Lite.  The cost is a less focused search:
+``paper-1`` takes 69,101 expansions against D* Lite's 10,031 (2.6 s of CPU against
+0.42 s).  ALPHA x Euclid is a metric, so k_m's update stays a lower bound.
 
 The core.  Field D*'s rhs is not a sum c(s, s') + g(s') over single edges, so three of
 the core's steps are overridden: ``min_successor`` (rhs from scratch, Fig. 5 over the 8
@@ -74,6 +87,10 @@ axis direction, checked by its own ray).  Rule (b) is a margin, not a proof: an
 obstacle thinner than the ray gap could still stand between the rays.  The tests check
 every trajectory for collisions independently.  The last move onto the goal is
 ``dstar-lite``'s (from a goal cell, along a free goal ray).
+
+Unreachable.  Every ``dstar-lite`` move is also a Field D* move (above), so every rhs is at
+most ``dstar-lite``'s on the same memory: when rhs(s_start) is infinite, it is infinite for
+``dstar-lite`` too, and the answer is that planner's proven ``unreachable``.
 """
 
 from __future__ import annotations
@@ -91,7 +108,8 @@ from .dstar_lite import DN, GOAL, OFF, W, DStarLite, ij, vertex
 PAIRS = tuple((a, (a + d) % 8) for a in (0, 2, 4, 6) for d in (1, -1))
 #: for a neighbour in direction k of s, the pairs of s that contain it
 PAIRS_WITH = tuple(tuple(p for p in PAIRS if k in p) for k in range(8))
-_H_SCALE = AXIS * (1.0 - 1e-6)   # Euclidean heuristic, kept below every rounded cost
+ALPHA = 0.45                     # the heuristic's scale: see "The heuristic"
+_H_SCALE = AXIS * ALPHA
 _PHI = (math.sqrt(5.0) - 1.0) / 2.0
 _EPS = 1e-9
 
@@ -116,7 +134,7 @@ class FieldDStar(DStarLite):
     # ------------------------------------------------------------ heuristic and keys
 
     def h(self, a, b) -> int:
-        """Euclidean distance between two nodes (slightly shrunk); via the goal cells."""
+        """ALPHA x the Euclidean distance between two nodes (floored); via the goal cells."""
         if a == GOAL:
             a, b = b, a
         if b == GOAL:
@@ -338,8 +356,9 @@ class FieldDStar(DStarLite):
         every = len(obs.angles) // 8
         for _ in range(9):
             if self.rhs.get(here, INF) == INF:
-                return Action.give_up("rhs(s_start) is infinite: no path to the goal through "
-                                      "cells not known to be blocked")
+                # every dstar-lite move is a Field D* move, so this is dstar-lite's proof
+                return Action.declare_unreachable("rhs(s_start) is infinite: no path to the "
+                                                  "goal through cells not known to be blocked")
             target = self.next_point(here, p, at_node)
             if target is not None:
                 dx, dy = target[0] - p[0], target[1] - p[1]
