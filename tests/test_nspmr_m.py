@@ -240,16 +240,49 @@ def test_a_blocked_rejoin_falls_back_to_the_other_side_or_retraces():
 @given(gx=st.floats(-20, 20), gy=st.floats(-20, 20),
        ranges=st.lists(st.floats(0.0, 2.0), min_size=8, max_size=8))
 def test_where_no_flight_is_open_the_first_step_is_nspmrs(gx, gy, ranges):
+    """With the guard off, exactly NSPMR's step; with it on, NSPMR's step unless that one
+    is tight, and then a move the guard does not call tight."""
     if math.hypot(gx, gy) < 1.5:
         return
-    m, n = fresh((gx, gy)), NSPMR(step=0.2, sensor_range=1.0)
+    n = NSPMR(step=0.2, sensor_range=1.0)
     n.reset((0.0, 0.0), (gx, gy))
-    obs = observe(m, (0.0, 0.0), ranges, goal_range=0.5)  # the goal ray is not open
-    am, an = m.act(obs), n.act(obs)
+    off, on = fresh((gx, gy), guard=0.0), fresh((gx, gy))
+    obs = observe(off, (0.0, 0.0), ranges, goal_range=0.5)  # the goal ray is not open
+    an, a_off, a_on = n.act(obs), off.act(obs), on.act(obs)
     if an.unreachable:
-        assert am.stops                                   # walled in on every side
+        assert a_off.stops and a_on.stops                  # walled in on every side
+        return
+    assert a_off.target == pytest.approx(an.target)
+    tight = fresh((gx, gy)).tight_moves(ranges, obs.max_range, (0.0, 0.0))
+    k = round(math.atan2(an.target[1], an.target[0]) / (math.pi / 4)) % 8
+    if tight >> k & 1 and a_on.target != pytest.approx(an.target):
+        k_on = round(math.atan2(a_on.target[1], a_on.target[0]) / (math.pi / 4)) % 8
+        assert not tight >> k_on & 1
     else:
-        assert am.target == pytest.approx(an.target)
+        assert a_on.target == pytest.approx(an.target)
+
+
+def test_the_guard_detours_from_a_face_that_slides_onto_the_robot():
+    """dynamic-s100021 (a box sinking onto the robot's row, 0.2.0 collided): the face N / NE
+    at 0.03 m is new, so the east move along it is tight and the guard steps away."""
+    p = fresh((5.0, 0.0))
+    ranges = [1.0, 0.04, 0.03, 0.04, 1.0, 0.92, 1.0, 1.0]
+    tight = p.tight_moves(ranges, 1.0, (0.0, 0.0))
+    assert tight >> 0 & 1 and not tight >> 7 & 1 and not tight >> 6 & 1
+    # the same face again, as a static wall is, is not tight any more
+    assert p.tight_moves(ranges, 1.0, (0.0, 0.0)) == 0
+    # a wall half a pitch away (MovingAI's geometry) is never tight
+    q = fresh((5.0, 0.0))
+    assert q.tight_moves([1.0, 0.05 * math.sqrt(2), 0.05, 0.05 * math.sqrt(2), 1.0, 1.0, 1.0,
+                          1.0], 1.0, (0.0, 0.0)) == 0
+
+
+def test_the_guard_makes_the_dynamic_worlds_where_0_2_collided_safe():
+    from nspmr.scenarios.generate import SUITES
+    for seed in (100021, 100057):
+        scen = SUITES["dynamic"](seed)
+        assert nspmr.simulate(scen, "nspmr-m:guard=0").status is nspmr.Status.COLLISION
+        assert nspmr.simulate(scen, "nspmr-m").status is nspmr.Status.REACHED
 
 
 def test_the_goal_in_sight_is_reached_straight():
@@ -258,7 +291,9 @@ def test_the_goal_in_sight_is_reached_straight():
 
 
 def test_a_loop_hands_over_to_planning_and_a_sealed_start_is_unreachable():
-    p = fresh((10.0, 0.0))
+    # guard off: these hand-made readings (E, NE and SE all 0.05 m) are no flat wall, and
+    # the guard would read them as a new face beside the robot
+    p = fresh((10.0, 0.0), guard=0.0)
     blocked_east = [0.05, 0.05, 1.0, 1.0, 1.0, 1.0, 1.0, 0.05]
     a = p.act(observe(p, (0.0, 0.0), blocked_east, goal_range=0.05))
     assert a.target == pytest.approx((0.0, 0.1)) and not p.planning
@@ -458,7 +493,9 @@ def test_a_generated_trap_regression():
     r = run(scen)
     assert r.status is nspmr.Status.REACHED
     assert_collision_free(scen, r)
-    assert r.path_length <= 22.22                         # 0.1 and 2 alike: 22.216 m
+    # 0.1 and 2 without the guard: 22.216 m; the guard makes one detour here (a face first
+    # seen beside the robot cannot be told from a mover): 22.299 m
+    assert r.path_length <= 22.30
 
 
 @requires_movingai

@@ -46,13 +46,16 @@ class NSPMRM(Flight, Planner):
                                  "forgotten")
     caution: float = option(0.3, low=0.0,
                             doc="once things are seen to move: look twice within this range (m)")
+    guard: float = option(0.45, low=0.0,
+                          doc="prefer lattice moves that end at least this far (in lattice "
+                          "pitches) from the faces two neighbouring rays see (0: off)")
 
     def __post_init__(self) -> None:
         super().__post_init__()
         if self.rays is not None and self.rays % 8:
             raise OptionError(self.name, "rays", f"needs a multiple of 8 rays (NSPMR's I1..I8 "
                               f"are among them), got {self.rays}")
-        for key in ("clearance", "lookahead", "penalty", "forget_after", "caution"):
+        for key in ("clearance", "lookahead", "penalty", "forget_after", "caution", "guard"):
             v = getattr(self, key)
             if not (math.isfinite(v) and v >= 0):
                 raise ValueError(f"{key} must be a finite number >= 0, got {v!r}")
@@ -92,9 +95,12 @@ class NSPMRM(Flight, Planner):
         self.last_time: float | None = None
         self.pending: tuple = ([], [], {}, [])   # changes not yet given to the search
         self.waited = 0.0                    # time waited for a closed way to reopen
+        self.guarded: set[int] = set()       # lattice points where the guard chose a detour
+        self.faces: list = []                # the guard: the faces of the last scan (world)
         self.counts = {"greedy_moves": 0, "flight_legs": 0, "rejoins": 0, "plan_moves": 0,
                        "shortcut_moves": 0, "searches": 0, "replans": 0, "expansions": 0,
-                       "looks": 0, "waits": 0, "forgotten": 0, "ray_suspects": 0}
+                       "looks": 0, "waits": 0, "forgotten": 0, "ray_suspects": 0,
+                       "guarded_moves": 0}
 
     def point(self, n: int) -> Point:
         i, j = ij_of(n)
@@ -144,15 +150,69 @@ class NSPMRM(Flight, Planner):
             if isinstance(look, Action):
                 return look
             avoid = look
+        tight = self.tight_moves(ranges, obs.max_range, obs.position) if self.guard > 0 else 0
         if not self.planning:
-            action = self.greedy_step(obs, ranges, avoid)
+            action = self.greedy_step(obs, ranges, avoid, tight)
             if action is not None:
                 self.pending = ([], [], {}, [])
                 return action
             self.planning = True
             self.search = None
         self.pending = ([], [], {}, [])
-        return self.plan(obs, ranges, pend, avoid)
+        return self.plan(obs, ranges, pend, avoid, tight)
+
+    def tight_moves(self, ranges: list[float], max_range: float, position: Point) -> int:
+        """The guard: a bit mask of the lattice moves that would end near a face that moves.
+
+        Two neighbouring lattice rays j, j + 1 that both meet something close
+        together (no farther apart than 1.1 times the shorter reading: one flat
+        face, not a gap between two obstacles) give a face: the line through
+        the two points, extended past them (where the rays do not look).  A
+        static flat face is the same line in world coordinates from one scan to
+        the next; a face that is not (new, or moved) may be a moving obstacle,
+        which 8 rays cannot otherwise tell from a wall.  A move that ends within
+        ``guard`` pitches of such a face, and no farther from it than the robot
+        is now, is *tight*.  Decisions, measured (docs/nspmr-m.md): without the
+        "same line" test the guard also detoured along static walls (5 of the 22
+        polygon suite worlds 1-11 % longer); with it, static runs are unchanged.
+        """
+        pitch = self.pitch
+        g = self.guard * pitch
+        px, py = position
+        pts = [None] * 8
+        for j in range(8):
+            r = ranges[j]
+            if r < max_range:
+                a = ANGLES[j]
+                pts[j] = (r * math.cos(a), r * math.sin(a))
+        before, now = self.faces, []
+        tight = 0
+        for j in range(8):
+            a, b = pts[j], pts[(j + 1) % 8]
+            if a is None or b is None:
+                continue
+            ex, ey = b[0] - a[0], b[1] - a[1]
+            norm = math.hypot(ex, ey)
+            if norm < 1e-12 or norm > 1.1 * min(ranges[j], ranges[(j + 1) % 8]):
+                continue                  # too far apart to be one flat face: a gap between
+            nx, ny = -ey / norm, ex / norm                # the face line: n . x = c (world)
+            c = nx * (a[0] + px) + ny * (a[1] + py)
+            now.append((nx, ny, c))
+            if any(nx * mx + ny * my > 0.999 and abs(c - mc) < 0.05 * pitch
+                   for mx, my, mc in before):
+                continue                                  # the same line as last scan: static
+            d0 = c - (nx * px + ny * py)                  # signed distance of the robot
+            for k in range(8):
+                if tight >> k & 1:
+                    continue
+                tx = px + LEN[k] * pitch * math.cos(ANGLES[k])
+                ty = py + LEN[k] * pitch * math.sin(ANGLES[k])
+                d = c - (nx * tx + ny * ty)
+                # ends within the guard and no farther from the face than the robot is now
+                if (d > 0) == (d0 > 0) and abs(d) < g and abs(d) <= abs(d0) + 1e-9:
+                    tight |= 1 << k
+        self.faces = now
+        return tight
 
     def off_lattice_hits(self, n: int, obs: Observation, every: int, suspects: dict) -> None:
         """A ring finer than 8: each other ray's obstacle point makes its lattice cell suspect."""
@@ -204,7 +264,8 @@ class NSPMRM(Flight, Planner):
 
     # --- open space: NSPMR's Eqs. 2-4 -----------------------------------------------------
 
-    def greedy_step(self, obs: Observation, ranges: list[float], avoid: int = 0) -> Action | None:
+    def greedy_step(self, obs: Observation, ranges: list[float], avoid: int = 0,
+                    tight: int = 0) -> Action | None:
         """One step of NSPMR's motion; None when it would loop or has no way (rules II, III)."""
         n = self.node
         if self.flights and not avoid and n not in self.no_flight and \
@@ -213,6 +274,12 @@ class NSPMRM(Flight, Planner):
             if action is not None:
                 return action
         k = self.eq4(obs, ranges, avoid)
+        if k is not None and tight >> k & 1:
+            # the guard: Eq. 4 over the moves that are not tight, when one is open or passable
+            alt = self.eq4(obs, ranges, avoid | tight)
+            if alt is not None and n + DN[alt] not in self.visited:
+                self.counts["guarded_moves"] += 1
+                k = alt
         if k is None:
             self.mark("plan", obs, "no valid direction (where rule III fires)")
             return None
@@ -264,7 +331,7 @@ class NSPMRM(Flight, Planner):
         return lo_i, lo_j, hi_i, hi_j
 
     def plan(self, obs: Observation, ranges: list[float], changes: tuple,
-             avoid: int = 0) -> Action:
+             avoid: int = 0, tight: int = 0) -> Action:
         """One step over the memory: update D* Lite with what changed, then follow it."""
         need = self.box_needed()
         s = self.search
@@ -295,7 +362,7 @@ class NSPMRM(Flight, Planner):
             self.memory.drop_corners()
             self.search = None
             self.mark("corners", obs, "no way with the corner rule: checked without it")
-            return self.plan(obs, ranges, ([], [], {}, []), avoid)
+            return self.plan(obs, ranges, ([], [], {}, []), avoid, tight)
         if s.cost_to_goal(here) == INF:
             if self.memory.moved and self.waited < 3.0 * self.forget_after:
                 # things move: what closed the way may leave; wait while the memory ages
@@ -322,6 +389,15 @@ class NSPMRM(Flight, Planner):
             self.counts["waits"] += 1
             return Action.stay(self.tick)
         k, nxt, cost = step
+        if k >= 0 and tight >> k & 1 and self.node not in self.guarded:
+            # the guard: a move that is not tight and costs at most one diagonal step more,
+            # once per lattice point (so the cost to go still falls between detours)
+            alt = self.best_step(s, here, obs.goal_bearing,
+                                 lambda kk, t: not (avoid | tight) >> kk & 1)
+            if alt is not None and alt[0] >= 0 and alt[2] <= cost + DIAG:
+                self.guarded.add(self.node)
+                self.counts["guarded_moves"] += 1
+                k, nxt, cost = alt
         if k < 0:                                         # only the goal link is left
             if self.memory.moved:
                 self.counts["waits"] += 1
