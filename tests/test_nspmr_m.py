@@ -277,12 +277,17 @@ def test_the_guard_detours_from_a_face_that_slides_onto_the_robot():
                           1.0], 1.0, (0.0, 0.0)) == 0
 
 
-def test_the_guard_makes_the_dynamic_worlds_where_0_2_collided_safe():
+def test_the_dynamic_worlds_where_0_2_collided_are_safe_and_the_guard_is_why():
+    """dynamic:60:1 rows 18, 54, 55, where 0.2.0 met its first mover: all reached now; on
+    100021 (a lattice move) and 100058 (a 0.96 m flight leg) the guard is what does it, on
+    100057 the rule for something within a lattice step (no second look, move)."""
     from nspmr.scenarios.generate import SUITES
-    for seed in (100021, 100057):
+    for seed in (100021, 100057, 100058):
         scen = SUITES["dynamic"](seed)
-        assert nspmr.simulate(scen, "nspmr-m:guard=0").status is nspmr.Status.COLLISION
-        assert nspmr.simulate(scen, "nspmr-m").status is nspmr.Status.REACHED
+        r = nspmr.simulate(scen, "nspmr-m")
+        assert r.status is nspmr.Status.REACHED, (seed, r.message)
+        if seed != 100057:
+            assert nspmr.simulate(scen, "nspmr-m:guard=0").status is nspmr.Status.COLLISION
 
 
 def test_the_goal_in_sight_is_reached_straight():

@@ -87,6 +87,42 @@ figures of the current code are those of
   60 (seeds 100021, 100057, 100058), each the *first* mover the robot met,
   coming from between two rays or sideways onto the robot before any
   contradiction: with 8 rays nothing in the memory can tell it from a wall.
+  (e) the guard (``guard``, 0.45 pitch; active from the first step, since it
+  is about the first mover): two neighbouring lattice rays that meet points
+  close together (no farther apart than 1.1 x the shorter reading) see a
+  flat face; a static face is the same line in world coordinates from one
+  scan to the next, a moving one is not.  A move that would end within the
+  guard of a face that is not the same line as last scan, and no farther
+  from it than the robot is, is *tight*: the greedy step takes Eq. 4 over
+  the other moves (if that point is new), the plan step the best other
+  successor costing at most one diagonal step more (once per lattice point,
+  so the cost to go still falls), and no flight starts with a tight first
+  leg.  Flight legs are cut at the last lattice crossing within
+  ``GUARDED_LEG`` (3 pitches) and flown on along the same line, so that a
+  mover coming from the side has a leg's time of 0.03 s, not 0.1 s, and is
+  looked at at every stop (the goal ray of a stop is the same line, so in a
+  static world it reads the whole leg's reading less the way flown, and the
+  flight goes on).  (f) Once things move and something is within one
+  lattice step, there is no second look (a wait there was hit): the robot
+  leaves out the lattice directions within 45 deg of the rays that read it
+  (only the nearest one to each, when that leaves no free move) and moves;
+  a plan with no open successor then steps along the longest free lattice
+  ray (the plan knows nothing behind the robot).  Measured on
+  dynamic:60:1, the suite of the benchmark, which these rules were
+  developed on: 8 rays 57/60 -> 60/60, 72 rays 56/60 -> 60/60.  On suites
+  2 to 5, looked at while developing: 60, 59, 60, 58 of 60.  On suites 6
+  and 7, looked at only once, at the end (``guard=0`` against the default,
+  both with (f)): 7 collisions -> 4 of 120.  So the guard helps where it
+  was not tuned, and a first mover still gets through: 8 rays cannot see
+  it between them.  Static cost, on the 162 worlds of
+  ``benchmarks/regression.py`` (``guard=0`` against the default): 145 the
+  same within 1 %, 10 shorter, 5 longer (room-32-32-4 row 100 53.2 ->
+  64.4 m, traps:4 43.8 -> 48.5 m; faces first seen beside the robot are
+  taken for movers), mean ratio 0.999.  Without the same-line test, 5 of
+  the 22 polygon worlds were 1-11 % longer; without the 1.1 x bound (two
+  points of two obstacles taken for one face), 51 of the 120 MovingAI rows
+  were longer; with 1.5 x instead of 1.1 x, 300064 still collided and 3
+  more MovingAI rows were longer.
 
 The memory (``Memory``), built only from the robot's own readings:
 

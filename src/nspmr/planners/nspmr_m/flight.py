@@ -11,6 +11,10 @@ from nspmr.core.observation import Observation, Point
 from ..base import Action
 from .memory import SQRT2, ij_of, node_of, octile
 
+#: the guard in flight: legs no longer than this (lattice pitches), so that a mover coming
+#: from the side has little time to arrive during one, and is looked at again at each stop
+GUARDED_LEG = 3.0
+
 
 class Flight:
     """The flight part of :class:`~nspmr.planners.nspmr_m.NSPMRM` (a mixin: it uses the
@@ -27,13 +31,18 @@ class Flight:
         """
         if obs.goal_range < obs.max_range:
             return None                                  # not open (Eq. 3): something ahead
+        tmax = obs.goal_range / self.pitch * (1.0 - 1e-6)
+        if self.memory.moved:                            # among movers: legs within caution
+            tmax = min(tmax, self.caution / self.pitch)
+        return self.crossing(x, y, tmax)
+
+    def crossing(self, x: float, y: float, tmax: float) -> tuple | None:
+        """The last crossing of a lattice row or column within ``tmax`` pitches along the
+        goal ray from (x, y): ((x, y) of it, on a row?, its distance in pitches)."""
         gi, gj = self.goal_ij
         dx, dy = gi - x, gj - y
         dist = math.hypot(dx, dy)
         ux, uy = dx / dist, dy / dist
-        tmax = obs.goal_range / self.pitch * (1.0 - 1e-6)
-        if self.memory.moved:                            # among movers: legs within caution
-            tmax = min(tmax, self.caution / self.pitch)
         best = None
         for on_row, pos, u in ((True, y, uy), (False, x, ux)):
             if abs(u) < 1e-9:
@@ -49,6 +58,14 @@ class Flight:
             return (x + t * ux, float(m)), True, t
         return (float(m), y + t * uy), False, t
 
+    def guarded_leg(self, leg: tuple, x: float, y: float) -> tuple:
+        """The guard in flight: the leg cut at the last crossing within GUARDED_LEG pitches
+        (the rest is flown in further legs along the same line, so a static run's path is
+        the same, in more steps); the whole leg when the guard is off."""
+        if self.guard <= 0 or leg[2] <= GUARDED_LEG:
+            return leg
+        return self.crossing(x, y, GUARDED_LEG) or leg
+
     def start_flight(self, obs: Observation) -> Action | None:
         """Leave the lattice along the goal ray when that beats the staircase of Eq. 4."""
         ni, nj = ij_of(self.node)
@@ -62,23 +79,50 @@ class Flight:
         leg = self.flight_step(obs, ni, nj)
         if leg is None or leg[2] < 1.0:
             return None
+        cut = self.guarded_leg(leg, ni, nj)
+        if self.guard > 0 and self.near_face(self.fresh_faces, self.point(self.node),
+                                             self.lattice_point(*cut[0])):
+            return None                                  # the guard: a new face near its end
         self.no_flight.add(self.node)                     # one flight per lattice point
-        self.flight = (self.node, leg[0], leg[1])
+        self.flight = (self.node, cut[0], cut[1], leg[0])
         self.node = None
         self.counts["flight_legs"] += 1
-        return Action.move_to(self.lattice_point(*leg[0]))
+        return Action.move_to(self.lattice_point(*cut[0]))
 
     def continue_flight(self, obs: Observation) -> Action:
         """At a flight stop: fly on while the goal ray is open, else back onto the lattice."""
-        origin, (x, y), on_row = self.flight
-        if self.flights and not self.near_mover(obs):
+        origin, (x, y), on_row, end = self.flight
+        ranges = obs.ranges[::len(obs.ranges) // 8].tolist()     # I1..I8
+        if self.guard > 0:
+            faces = self.new_faces(ranges, obs.max_range, obs.position)
+            rest = math.hypot(end[0] - x, end[1] - y)
+            if rest > 1e-6 and not self.near_mover(obs) and \
+                    obs.goal_range > rest * self.pitch * (1.0 + 1e-6):
+                # a stop inside a guarded leg: on along the same line unless the next part
+                # would end near a face that is new or moved (in a static world the goal
+                # ray reads what the whole leg's did, less the way flown, so it goes on)
+                cut = self.crossing(x, y, min(GUARDED_LEG, rest * (1.0 + 1e-9)))
+                if cut is not None and not self.near_face(faces, obs.position,
+                                                          self.lattice_point(*cut[0])):
+                    self.flight = (origin, cut[0], cut[1], end)
+                    self.counts["flight_legs"] += 1
+                    return Action.move_to(self.lattice_point(*cut[0]))
+                rest = -1.0                               # stop flying: back onto the lattice
+            if rest >= 0 and self.flights and not self.near_mover(obs):
+                leg = self.flight_step(obs, x, y)
+                if leg is not None and leg[2] >= 1.0:
+                    cut = self.guarded_leg(leg, x, y)
+                    if not self.near_face(faces, obs.position, self.lattice_point(*cut[0])):
+                        self.flight = (origin, cut[0], cut[1], leg[0])
+                        self.counts["flight_legs"] += 1
+                        return Action.move_to(self.lattice_point(*cut[0]))
+        elif self.flights and not self.near_mover(obs):
             leg = self.flight_step(obs, x, y)
             if leg is not None and leg[2] >= 1.0:
-                self.flight = (origin, leg[0], leg[1])
+                self.flight = (origin, leg[0], leg[1], leg[0])
                 self.counts["flight_legs"] += 1
                 return Action.move_to(self.lattice_point(*leg[0]))
         # back onto the lattice: along the row (E or W) or the column (N or S) of this stop
-        ranges = obs.ranges[::len(obs.ranges) // 8].tolist()     # I1..I8
         self.flight = None
         gi, gj = self.goal_ij
         if on_row:

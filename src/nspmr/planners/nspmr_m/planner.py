@@ -97,10 +97,11 @@ class NSPMRM(Flight, Planner):
         self.waited = 0.0                    # time waited for a closed way to reopen
         self.guarded: set[int] = set()       # lattice points where the guard chose a detour
         self.faces: list = []                # the guard: the faces of the last scan (world)
+        self.fresh_faces: list = []          # ... and those of them that were new or moved
         self.counts = {"greedy_moves": 0, "flight_legs": 0, "rejoins": 0, "plan_moves": 0,
                        "shortcut_moves": 0, "searches": 0, "replans": 0, "expansions": 0,
                        "looks": 0, "waits": 0, "forgotten": 0, "ray_suspects": 0,
-                       "guarded_moves": 0}
+                       "guarded_moves": 0, "flee_moves": 0}
 
     def point(self, n: int) -> Point:
         i, j = ij_of(n)
@@ -176,17 +177,28 @@ class NSPMRM(Flight, Planner):
         "same line" test the guard also detoured along static walls (5 of the 22
         polygon suite worlds 1-11 % longer); with it, static runs are unchanged.
         """
+        faces = self.new_faces(ranges, max_range, position)
+        tight = 0
         pitch = self.pitch
-        g = self.guard * pitch
+        for k in range(8):
+            dx = LEN[k] * pitch * math.cos(ANGLES[k])
+            dy = LEN[k] * pitch * math.sin(ANGLES[k])
+            if self.near_face(faces, position, (position[0] + dx, position[1] + dy)):
+                tight |= 1 << k
+        return tight
+
+    def new_faces(self, ranges: list[float], max_range: float, position: Point) -> list:
+        """The faces of this scan that are not a line of the last scan: (n_x, n_y, c) with
+        n . x = c in world coordinates; the scan's faces are kept for the next call."""
         px, py = position
         pts = [None] * 8
         for j in range(8):
             r = ranges[j]
             if r < max_range:
                 a = ANGLES[j]
-                pts[j] = (r * math.cos(a), r * math.sin(a))
-        before, now = self.faces, []
-        tight = 0
+                pts[j] = (px + r * math.cos(a), py + r * math.sin(a))
+        before, now, new = self.faces, [], []
+        tol = 0.05 * self.pitch
         for j in range(8):
             a, b = pts[j], pts[(j + 1) % 8]
             if a is None or b is None:
@@ -195,24 +207,25 @@ class NSPMRM(Flight, Planner):
             norm = math.hypot(ex, ey)
             if norm < 1e-12 or norm > 1.1 * min(ranges[j], ranges[(j + 1) % 8]):
                 continue                  # too far apart to be one flat face: a gap between
-            nx, ny = -ey / norm, ex / norm                # the face line: n . x = c (world)
-            c = nx * (a[0] + px) + ny * (a[1] + py)
-            now.append((nx, ny, c))
-            if any(nx * mx + ny * my > 0.999 and abs(c - mc) < 0.05 * pitch
-                   for mx, my, mc in before):
-                continue                                  # the same line as last scan: static
-            d0 = c - (nx * px + ny * py)                  # signed distance of the robot
-            for k in range(8):
-                if tight >> k & 1:
-                    continue
-                tx = px + LEN[k] * pitch * math.cos(ANGLES[k])
-                ty = py + LEN[k] * pitch * math.sin(ANGLES[k])
-                d = c - (nx * tx + ny * ty)
-                # ends within the guard and no farther from the face than the robot is now
-                if (d > 0) == (d0 > 0) and abs(d) < g and abs(d) <= abs(d0) + 1e-9:
-                    tight |= 1 << k
-        self.faces = now
-        return tight
+            nx, ny = -ey / norm, ex / norm
+            face = (nx, ny, nx * a[0] + ny * a[1])
+            now.append(face)
+            if not any(nx * mx + ny * my > 0.999 and abs(face[2] - mc) < tol
+                       for mx, my, mc in before):
+                new.append(face)                          # not the same line as last scan
+        self.faces, self.fresh_faces = now, new
+        return new
+
+    def near_face(self, faces: list, here: Point, there: Point) -> bool:
+        """Whether a move from ``here`` ends within the guard of one of ``faces``, on the
+        robot's side of it and no farther from it than the robot is now."""
+        g = self.guard * self.pitch
+        for nx, ny, c in faces:
+            d0 = c - (nx * here[0] + ny * here[1])
+            d = c - (nx * there[0] + ny * there[1])
+            if (d > 0) == (d0 > 0) and abs(d) < g and abs(d) <= abs(d0) + 1e-9:
+                return True
+        return False
 
     def off_lattice_hits(self, n: int, obs: Observation, every: int, suspects: dict) -> None:
         """A ring finer than 8: each other ray's obstacle point makes its lattice cell suspect."""
@@ -244,6 +257,23 @@ class NSPMRM(Flight, Planner):
         if float(r.min()) >= self.caution:
             self.look = None
             return 0
+        if float(r.min()) < self.pitch:
+            # within a lattice step: no time to look twice; leave out the lattice
+            # directions next to the rays that read it (all within 45 deg; if that leaves
+            # no free move, only the nearest to each), and move
+            self.look = None
+            every = len(r) // 8
+            broad = narrow = 0
+            for idx in range(len(r)):
+                if r[idx] < self.pitch:
+                    k = idx // every
+                    for d in (-1, 0, 1, 2 if idx % every else 1):
+                        broad |= 1 << ((k + d) % 8)
+                    narrow |= 1 << (round(idx / every) % 8)
+            for avoid in (broad, narrow):
+                if any(not avoid >> k & 1 and
+                       float(r[k * every]) > LEN[k] * self.pitch * (1.0 + TOL) for k in range(8)):
+                    return avoid
         if self.look is None or self.look[0] != self.node:
             self.look = (self.node, r.copy())
             self.counts["looks"] += 1
@@ -385,6 +415,16 @@ class NSPMRM(Flight, Planner):
                     return action
         allowed = (lambda k, t: not avoid >> k & 1) if avoid else None
         step = self.best_step(s, here, obs.goal_bearing, allowed)
+        if step is None and avoid:
+            # something closes in and no planned way is left open: step away from it, along
+            # the free lattice ray with the longest reading (the plan knows nothing behind
+            # the robot, whose g is not computed), rather than wait to be hit
+            free = [k for k in range(8) if not avoid >> k & 1
+                    and ranges[k] > LEN[k] * self.pitch * (1.0 + TOL)]
+            if free:
+                k = max(free, key=lambda kk: (ranges[kk], -kk))
+                self.counts["flee_moves"] += 1
+                return self.go(self.node + DN[k])
         if step is None:                                  # every way out is closing in: wait
             self.counts["waits"] += 1
             return Action.stay(self.tick)
