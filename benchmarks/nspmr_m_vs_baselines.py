@@ -9,7 +9,7 @@ it and a killed run resumes where it stopped) over:
 * the generated suites ``indoor``, ``traps``, ``random`` and ``dynamic``;
 * the built-in worlds ``paper-1`` and ``office``;
 
-for nspmr-m, dstar-lite and field-dstar (when that planner is registered),
+for nspmr-m, dstar-lite and field-dstar,
 each with NSPMR's 8 rays and with 72.  Then it prints the paired tables
 (``nspmr.evaluation.paired``) and the goals table.
 
