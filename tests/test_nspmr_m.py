@@ -354,8 +354,9 @@ def test_trap_worlds_are_escaped_without_filling_them(name):
     r = run(scen)
     assert r.status is nspmr.Status.REACHED, r.message
     assert_collision_free(scen, r)
-    # the faithful NSPMR needs 65x to 1,041x the optimum here; measured 1.05x to 2.2x
-    assert r.path_length < 2.5 * shortest_path(scen).length
+    # the faithful NSPMR needs 65x to 1,041x the optimum here; measured 1.05x to 3.1x (the
+    # office, 204.9 m, with distance ties; 145.8 m, 2.2x, with bearing ties: docs/nspmr-m.md)
+    assert r.path_length < 3.5 * shortest_path(scen).length
 
 
 @pytest.mark.parametrize("scen", [u_cup(width=3.2, depth=5.8, gap=3.5, beyond=2.2),

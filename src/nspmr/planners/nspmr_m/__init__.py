@@ -54,17 +54,29 @@ figures of the current code are those of
   both ends of an edge rather than on entering; a path through one suspect
   point pays it twice, which keeps "fewer suspect points first".  A higher
   penalty (10^6 m) changed nothing on Boston rows 0 and 303.
-* When the greedy step is trusted: NSPMR's Eq. 4 until it would close a loop
-  or has no way (where rules II and III fire), then the memory's plan for
-  good.  ``greedy=false`` (plan from the first step) was measured on the 200
-  rows: pooled median 1.169 against 1.152, p90 3.761 against 3.800, and 1.9x
-  the planning time per step; so the greedy phase stays.
-* Ties among plan steps of equal cost: Eq. 4's bearing rule (``ties =
-  "bearing"``, the default) or the nearest to the goal (``"distance"``, D*
-  Lite's).  Measured: "distance" won 19 and lost 6 of the 200 rows (median
-  1.146 -> 1.137, p90 3.552 -> 3.604) and won 9, lost 4 of the suites (median
-  1.293 -> 1.327, p90 2.189 -> 2.147), and lengthened the built-in office from
-  146 m to 205 m: mixed, so the paper's rule stays the default.
+* When the greedy step is trusted: with NSPMR's 8 rays, Eq. 4 until it would
+  close a loop or has no way (where rules II and III fire), then the
+  memory's plan for good; with a finer ring, the plan from the first step
+  (``greedy``: none, the default, chooses so; true or false forces it).
+  Measured in one sweep of "the 1,070 rows" (100 evenly spread rows of each
+  of the 10 dev maps and traps:30:1, indoor:20:1, random:20:1; ``nspmr
+  bench --limit 100``, then ``nspmr report --paired``), both with distance
+  ties: at 72 rays planning at once won 283 and lost 185 rows (pooled median
+  1.146 -> 1.124; it lost indoor 4-6 and random 0-5); at 8 rays it won 241
+  and lost 231 but the median went 1.182 -> 1.210 and traps 1.874 -> 2.109,
+  so the greedy phase stays there.  (0.2.0, on 200 rows with bearing ties:
+  plan at once 1.169 against 1.152 at 8 rays.)  Reason: with 72 rays the
+  memory sees walls the 8 lattice rays of Eq. 3 miss, and Eq. 4 walks into
+  them; with 8 rays the memory knows no more than Eq. 3 does.
+* Ties among plan steps of equal cost: the nearest to the goal (``ties =
+  "distance"``, D* Lite's, the default) or Eq. 4's bearing rule
+  (``"bearing"``).  Measured on the 1,050 rows of one sweep (the dev maps,
+  traps:30:1 and indoor:20:1): "distance" won 134 and lost 43 at 8 rays
+  (Boston 19-5, lak303d 26-1, room-32 33-4; indoor 4-4; pooled median
+  1.192 -> 1.190, p90 3.602 -> 3.610), and 122 against 56 of the 1,070 rows
+  at 72 rays (traps 3-6).  It lengthens the built-in office from 145.8 m to
+  204.9 m; one world, not a reason.  (0.2.0 kept "bearing" on the strength
+  of 200 rows, 19-6 for distance, and that office.)
 * Any-angle extraction: goal-ray flights (below) and certified shortcuts,
   both as in 0.1; with 8 rays the flights are what counts.  Flights are also
   what makes nspmr-m shorter than the octile optimum on open maps (empty-16-16

@@ -29,8 +29,9 @@ class NSPMRM(Flight, Planner):
                  "D* Lite (Koenig & Likhachev 2002) in traps, goal-ray flights and "
                  "line-of-sight shortcuts (Theta*, Nash et al. 2007)")
 
-    greedy: bool = option(True, doc="NSPMR's greedy Eq. 4 until it would loop (false: plan "
-                          "at once)")
+    greedy: bool | None = option(None, kind="bool",
+                                 doc="NSPMR's greedy Eq. 4 until it would loop (false: plan at "
+                                 "once; none: greedy with 8 rays, plan at once with more)")
     flights: bool = option(True, doc="Eq. 4 with the goal ray itself as a direction (any angle)")
     any_angle: bool = option(True, doc="shortcuts through certified free space while planning")
     clearance: float = option(0.25, low=0.0,
@@ -39,7 +40,7 @@ class NSPMRM(Flight, Planner):
                               doc="how far along the plan a shortcut may reach, in sensor ranges")
     penalty: float = option(1000.0, low=0.0,
                             doc="extra cost (m) of moving into a suspect lattice point")
-    ties: str = option("bearing", choices=("bearing", "distance"),
+    ties: str = option("distance", choices=("bearing", "distance"),
                        doc="among equal plan costs: bearing (Eq. 4) or distance (to the goal)")
     forget_after: float = option(2.0, low=0.0, low_open=True,
                                  doc="once things are seen to move: s until a blocked edge is "
@@ -86,7 +87,10 @@ class NSPMRM(Flight, Planner):
         self.node: int | None = 0            # lattice point of the robot; None in flight
         self.visited: set[int] = {0}
         self.blocked_links: set[int] = set()
-        self.planning = not self.greedy
+        # decision, measured (see the package docstring): greedy with NSPMR's 8 rays, plan
+        # from the first step with a finer ring
+        greedy = self.greedy if self.greedy is not None else (self.rays or 8) == 8
+        self.planning = not greedy
         self.search: Search | None = None
         self.flight: tuple | None = None     # (origin node, stop (x, y), stop on a row?)
         self.no_flight: set[int] = set()
