@@ -110,3 +110,21 @@ def test_on_the_small_dev_maps_field_dstar_reaches_every_goal_and_is_shorter_on_
         fd.append(r.path_length)
         dl.append(nspmr.simulate(scen, "dstar-lite").path_length)
     assert sum(fd) / len(fd) <= sum(dl) / len(dl)
+
+
+def test_an_unreachable_goal_is_proven_like_dstar_lites():
+    """rhs(s_start) infinite: every D* Lite move is a Field D* move, so the verdict is
+    D* Lite's proven ``unreachable`` (corridor, walled-goal), not a heuristic stop."""
+    for name in ("corridor", "walled-goal"):
+        fd, dl = nspmr.simulate(name, "field-dstar"), nspmr.simulate(name, "dstar-lite")
+        assert fd.status is dl.status is nspmr.Status.UNREACHABLE, (name, fd.message)
+
+
+def test_bad_options_are_refused_with_the_planners_own_name(capsys):
+    from nspmr.cli import main
+    for argv, needle in ((["run", "paper-1", "-p", "field-dstar:rays=12"],
+                          "field-dstar needs a multiple of 8 rays"),
+                         (["run", "paper-1", "-p", "field-dstar:cell=0"], "cell")):
+        assert main(argv) == 2
+        err = capsys.readouterr().err.strip().splitlines()
+        assert len(err) == 1 and err[0].startswith("error: ") and needle in err[0], err

@@ -188,7 +188,7 @@ class DStarLite(IncrementalSearch, Planner):
     def __post_init__(self) -> None:
         super().__post_init__()
         if self.rays is not None and self.rays % 8:
-            raise ValueError(f"dstar-lite needs a multiple of 8 rays (its 8 move directions "
+            raise ValueError(f"{self.name} needs a multiple of 8 rays (its 8 move directions "
                              f"are rays), got {self.rays}")
         if self.cell is not None and (isinstance(self.cell, bool)
                                       or not isinstance(self.cell, (int, float))
