@@ -162,8 +162,11 @@ def dijkstra(search):
 
 
 @settings(max_examples=40)
-@given(seed=st.integers(0, 10_000), moves=st.integers(0, 2))
-def test_incremental_d_star_lite_agrees_with_dijkstra_after_every_change(seed, moves):
+@given(seed=st.integers(0, 10_000), moves=st.integers(0, 2), side=st.booleans())
+def test_incremental_d_star_lite_agrees_with_dijkstra_after_every_change(seed, moves, side):
+    """After every change (blocked and freed edges, suspect points, cut goal links, with
+    diagonals priced for their suspect side points or not), D* Lite's answer is the one a
+    Dijkstra from scratch over the same costs gives."""
     rng = random.Random(seed)
     mem = Memory()
     goal = (rng.uniform(-3, 3), rng.uniform(-3, 3))
@@ -171,7 +174,7 @@ def test_incremental_d_star_lite_agrees_with_dijkstra_after_every_change(seed, m
              for i in range(-5, 6) for j in range(-5, 6)
              if math.hypot(i - goal[0], j - goal[1]) <= math.sqrt(2.0)}
     here = node_of(rng.randint(-4, 4), rng.randint(-4, 4))
-    search = Search(mem, (-5, -5, 5, 5), links, goal, here, 40 * AXIS)
+    search = Search(mem, (-5, -5, 5, 5), links, goal, here, 40 * AXIS, side)
     for _ in range(15):
         edges, suspects = [], {}
         for _ in range(rng.randint(0, 4)):
@@ -197,6 +200,21 @@ def test_incremental_d_star_lite_agrees_with_dijkstra_after_every_change(seed, m
         assert search.cost_to_goal(search.start) == truth
         if truth < INF:                                   # the robot's best move is optimal
             assert min(c for c, _, _ in search.successors(search.start)) == truth
+
+
+def test_a_diagonal_beside_a_suspect_point_pays_its_penalty():
+    """side=True: the diagonal (0, 0)-(1, 1) squeezes between (1, 0) and (0, 1); a suspect
+    (1, 0) charges it the penalty (in both directions), the axis moves beside it not."""
+    mem = Memory()
+    mem.suspect.add(node_of(1, 0))
+    for side, extra in ((True, 40 * AXIS), (False, 0)):
+        s = Search(mem, (-3, -3, 3, 3), {node_of(3, 3): 0.0}, (3.0, 3.0), node_of(0, 0),
+                   40 * AXIS, side)
+        a, b = s.local(node_of(0, 0)), s.local(node_of(1, 1))
+        assert s._edge_cost(a, 1) == DIAG + extra
+        assert s._edge_cost(b, 5) == DIAG + extra                    # the same edge, reversed
+        assert s._edge_cost(a, 2) == AXIS                            # north: not beside it
+        assert dict(s.succ(a))[b] == DIAG + extra
 
 
 def test_integer_costs_keep_the_octile_heuristic_a_consistent_norm():

@@ -48,6 +48,20 @@ figures of the current code are those of
   1.152 -> 1.146, p90 3.800 -> 3.552.  The closures are guesses, so they are
   dropped (``Memory.drop_corners``) and the plan made again before the robot
   answers ``unreachable``: the verdict rests on ray-touched edges only.
+* Diagonals beside suspect points (``side``, on by default).  A diagonal
+  edge runs between the two axis neighbours of its ends; each of them that
+  is suspect charges it the penalty as well.  This is D* Lite's "no corner
+  cutting" (a diagonal move needs both side cells free), priced rather than
+  forbidden as suspect points are.  Reason: on grid maps the diagonal past a
+  wall cell runs through the cell's corner, so its own ray reads it blocked
+  only when the robot gets there; without the rule the plan kept routing
+  through such corners, learnt one edge, and replanned.  Measured on the
+  1,070 rows (one sweep each, ``side=false`` against ``side=true``): 8 rays
+  273 rows won, 43 lost (Boston 74-2, lak303d 73-5; maze-128 4-19 lost),
+  pooled median 1.182 -> 1.169, p90 3.601 -> 3.536; 72 rays 505 won, 96 lost
+  (room-32-32-4 median 1.180 -> 1.052), pooled median 1.127 -> 1.069.  It
+  costs 1.3x (8 rays) to 1.5x (72 rays) the planning time per step: more
+  edges change when a point turns suspect, and the search expands more.
 * How unknown space is priced: the freespace assumption (an unknown edge
   costs its length), a suspect point ``penalty`` (1000 m) at each end of an
   edge.  The shared core needs symmetric costs, so the penalty is charged at

@@ -40,6 +40,8 @@ class NSPMRM(Flight, Planner):
                               doc="how far along the plan a shortcut may reach, in sensor ranges")
     penalty: float = option(1000.0, low=0.0,
                             doc="extra cost (m) of moving into a suspect lattice point")
+    side: bool = option(True, doc="a diagonal edge beside a suspect point pays its penalty "
+                        "(D* Lite's no corner cutting, priced)")
     ties: str = option("distance", choices=("bearing", "distance"),
                        doc="among equal plan costs: bearing (Eq. 4) or distance (to the goal)")
     forget_after: float = option(2.0, low=0.0, low_open=True,
@@ -382,7 +384,7 @@ class NSPMRM(Flight, Planner):
                 self.counts["expansions"] += s.expansions
             links = {n: (INF if n in self.blocked_links else c) for n, c in self.links.items()}
             s = self.search = Search(self.memory, box, links, self.goal_ij, self.node,
-                                     round(AXIS * self.penalty / self.pitch))
+                                     round(AXIS * self.penalty / self.pitch), self.side)
             self.counts["searches"] += 1
         else:
             s.advance(self.node)

@@ -37,8 +37,9 @@ class Search(IncrementalSearch):
 
     def __init__(self, memory: Memory, box: tuple[int, int, int, int],
                  links: dict[int, float], goal_ij: tuple[float, float], start: int,
-                 penalty: int) -> None:
+                 penalty: int, side: bool = False) -> None:
         bi0, bj0, bi1, bj1 = box
+        self.side = side                            # diagonals pay for suspect side points
         self.box = box
         self.fi, self.fj = bi0 - 1, bj0 - 1          # frame origin
         self.H = H = bj1 - bj0 + 3
@@ -110,7 +111,17 @@ class Search(IncrementalSearch):
         if u == self.GOAL:
             return [(s, c + pget(s, 0)) for s, c in self.links.items() if c < INF]
         pu = pget(u, 0)
-        out = [(u + DL[k], COST[k] + pu + pget(u + DL[k], 0)) for k in OPEN_DIRS[self.mask[u]]]
+        if self.side and self.pen:
+            out = []
+            for k in OPEN_DIRS[self.mask[u]]:
+                t = u + DL[k]
+                c = COST[k] + pu + pget(t, 0)
+                if k & 1:                                 # the side points of a diagonal
+                    c += pget(u + DL[k - 1], 0) + pget(u + DL[(k + 1) & 7], 0)
+                out.append((t, c))
+        else:
+            out = [(u + DL[k], COST[k] + pu + pget(u + DL[k], 0))
+                   for k in OPEN_DIRS[self.mask[u]]]
         c = self.links.get(u)
         if c is not None and c < INF:
             out.append((self.GOAL, c + pu))
@@ -171,7 +182,13 @@ class Search(IncrementalSearch):
     def _edge_cost(self, a: int, k: int) -> float:
         if self.mask[a] >> k & 1:
             return INF
-        return COST[k] + self.pen.get(a, 0) + self.pen.get(a + self.DL[k], 0)
+        pget, DL = self.pen.get, self.DL
+        c = COST[k] + pget(a, 0) + pget(a + DL[k], 0)
+        if k & 1 and self.side:
+            # a diagonal squeezes between the two axis neighbours of its ends: each of them
+            # that is suspect charges the penalty too (D* Lite's "no corner cutting", priced)
+            c += pget(a + DL[k - 1], 0) + pget(a + DL[(k + 1) & 7], 0)
+        return c
 
     def change(self, edges: list[int], links: list[int], suspects: dict[int, bool],
                freed: list[int] = ()) -> None:
@@ -218,13 +235,19 @@ class Search(IncrementalSearch):
             new_pen = self.penalty if now else 0
             if u is None or pen.get(u, 0) == new_pen:
                 continue
-            old = [(k, self._edge_cost(u, k)) for k in range(8)]
+            old = [(u, k, self._edge_cost(u, k)) for k in range(8)]
+            if self.side:
+                # the diagonals beside u: from its axis neighbour a to the next one, a + 2
+                for a in (0, 2, 4, 6):
+                    v = u + self.DL[a]
+                    if 0 <= v < self.GOAL:
+                        old.append((v, (a + 3) & 7, self._edge_cost(v, (a + 3) & 7)))
             c_goal = self.links.get(u)
             old_goal = None if c_goal is None or c_goal == INF else c_goal + pen.get(u, 0)
             pen[u] = new_pen
-            for k, c_old in old:
+            for a, k, c_old in old:
                 if c_old < INF:
-                    edge_to(u, k, c_old)
+                    edge_to(a, k, c_old)
             if old_goal is not None:
                 changed.append((u, self.GOAL, old_goal, c_goal + new_pen))
         for u, v, c_old, c_new in changed:
