@@ -138,7 +138,8 @@ figures of the current code are those of
   developed on: 8 rays 57/60 -> 60/60, 72 rays 56/60 -> 60/60.  On suites
   2 to 5, looked at while developing: 60, 59, 60, 58 of 60.  On suites 6
   and 7, looked at only once, at the end (``guard=0`` against the default,
-  both with (f)): 7 collisions -> 4 of 120.  So the guard helps where it
+  both with (f); measured again with the final defaults): 7 collisions ->
+  3 of 120.  So the guard helps where it
   was not tuned, and a first mover still gets through: 8 rays cannot see
   it between them.  Static cost, on the 162 worlds of
   ``benchmarks/regression.py`` (``guard=0`` against the default): 145 the
