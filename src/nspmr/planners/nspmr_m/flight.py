@@ -96,19 +96,20 @@ class Flight:
         if self.guard > 0:
             faces = self.new_faces(ranges, obs.max_range, obs.position)
             rest = math.hypot(end[0] - x, end[1] - y)
-            if rest > 1e-6 and not self.near_mover(obs) and \
-                    obs.goal_range > rest * self.pitch * (1.0 + 1e-6):
-                # a stop inside a guarded leg: on along the same line unless the next part
-                # would end near a face that is new or moved (in a static world the goal
-                # ray reads what the whole leg's did, less the way flown, so it goes on)
-                cut = self.crossing(x, y, min(GUARDED_LEG, rest * (1.0 + 1e-9)))
-                if cut is not None and not self.near_face(faces, obs.position,
-                                                          self.lattice_point(*cut[0])):
-                    self.flight = (origin, cut[0], cut[1], end)
-                    self.counts["flight_legs"] += 1
-                    return Action.move_to(self.lattice_point(*cut[0]))
-                rest = -1.0                               # stop flying: back onto the lattice
-            if rest >= 0 and self.flights and not self.near_mover(obs):
+            if rest > 1e-6:
+                # a stop inside a guarded leg: on along the same line unless things move
+                # near, something entered the goal ray, or the next part would end near a
+                # face that is new or moved (in a static world the goal ray reads what the
+                # whole leg's did, less the way flown, so the flight goes on)
+                if not self.near_mover(obs) and obs.goal_range > rest * self.pitch * (1 + 1e-6):
+                    cut = self.crossing(x, y, min(GUARDED_LEG, rest * (1.0 + 1e-9)))
+                    if cut is not None and not self.near_face(faces, obs.position,
+                                                              self.lattice_point(*cut[0])):
+                        self.flight = (origin, cut[0], cut[1], end)
+                        self.counts["flight_legs"] += 1
+                        return Action.move_to(self.lattice_point(*cut[0]))
+            elif self.flights and not self.near_mover(obs):
+                # the end of a leg: a new one, as without the guard, cut and checked
                 leg = self.flight_step(obs, x, y)
                 if leg is not None and leg[2] >= 1.0:
                     cut = self.guarded_leg(leg, x, y)
