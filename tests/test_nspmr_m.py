@@ -607,3 +607,12 @@ def test_72_rays_rejoin_the_lattice_along_their_own_lattice_rays():
         r = run(scen, rays=72)
         assert r.status is nspmr.Status.REACHED, (row, r.message)
         assert_collision_free(scen, r)
+
+
+def test_the_bootstrap_interval_does_not_depend_on_the_order_of_the_rows():
+    from nspmr.evaluation.paired import bootstrap_median
+    rng = random.Random(3)
+    values = [rng.uniform(1.0, 4.0) for _ in range(301)]
+    shuffled = values[:]
+    rng.shuffle(shuffled)
+    assert bootstrap_median(values) == bootstrap_median(shuffled)

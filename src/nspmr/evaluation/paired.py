@@ -78,8 +78,11 @@ class Paired:
 
 
 def bootstrap_median(values, boot: int = BOOT, seed: int = SEED) -> tuple[float, float]:
-    """A seeded percentile-bootstrap 95 % interval of the median of ``values``."""
-    x = np.asarray(values, dtype=float)
+    """A seeded percentile-bootstrap 95 % interval of the median of ``values``.
+
+    The values are sorted first, so that the interval depends on the values only, not on
+    the order a database returns its rows in (a resumed sweep stores them in another)."""
+    x = np.sort(np.asarray(values, dtype=float))
     if x.size == 0:
         return (math.nan, math.nan)
     rng = np.random.default_rng(seed)
