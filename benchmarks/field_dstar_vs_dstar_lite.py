@@ -76,14 +76,27 @@ def main(argv=None) -> int:
     ap.add_argument("--rays", type=int, default=72)
     ap.add_argument("--out", default="out/field-dstar-vs-dstar-lite.jsonl")
     args = ap.parse_args(argv)
+    if args.rays < 8 or args.rays % 8 or args.rows_per_map < 1:
+        print(f"error: --rays must be a multiple of 8 (got {args.rays}) and --rows-per-map "
+              f"at least 1 (got {args.rows_per_map})", file=sys.stderr)
+        return 2
     os.makedirs(os.path.dirname(os.path.abspath(args.out)), exist_ok=True)
     done = {}
     if os.path.exists(args.out):
         with open(args.out) as f:
-            for line in f:
-                if line.strip():
-                    rec = json.loads(line)
-                    done[rec["world"]] = rec
+            lines = [line for line in f if line.strip()]
+        for i, line in enumerate(lines, 1):
+            try:
+                rec = json.loads(line)
+                done[rec["world"]] = rec
+            except (ValueError, KeyError, TypeError):
+                if i == len(lines):           # a line torn by a crash: drop it, rerun it
+                    with open(args.out, "w") as f:
+                        f.writelines(lines[:-1])
+                    break
+                print(f"error: {args.out}: line {i} is not a record of this script",
+                      file=sys.stderr)
+                return 2
     with open(args.out, "a") as f:
         for key, how, _ in tasks(args.rows_per_map, ["-"]):
             if key in done:

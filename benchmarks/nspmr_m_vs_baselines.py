@@ -34,6 +34,7 @@ import sys
 import numpy as np
 
 from nspmr.cli import main as nspmr_main
+from nspmr.core.errors import NspmrError
 from nspmr.evaluation import paired
 from nspmr.planners import PLANNERS
 
@@ -80,8 +81,9 @@ def planners_arg(only: str | None = None) -> str:
         return ",".join(every)
     chosen = [x.strip() for x in only.split(",") if x.strip()]
     unknown = [x for x in chosen if x not in every]
-    if unknown:
-        raise SystemExit(f"error: --planners: {', '.join(unknown)} not among {', '.join(every)}")
+    if unknown or not chosen:
+        raise ValueError(f"--planners: {', '.join(unknown) or 'none given'}: choose among "
+                         f"{', '.join(every)}")
     return ",".join(chosen)
 
 
@@ -224,14 +226,23 @@ def main(argv=None) -> int:
     ap.add_argument("--report-only", action="store_true",
                     help="print the tables of an existing database")
     args = ap.parse_args(argv)
+    try:
+        return run(args)
+    except (NspmrError, ValueError) as e:           # bad input: one line, exit 2
+        print(f"error: {e}", file=sys.stderr)
+        return 2
+
+
+def run(args) -> int:
     if args.quick:
         args.rows_per_map, args.suite_size = 10, 10
     sizes = {"indoor": 20, "traps": 30, "random": 20, "dynamic": 60}
     if args.suite_size is not None:
         sizes = {k: args.suite_size for k in sizes}
+    planners = planners_arg(args.planners)           # checked before anything runs
     if not args.report_only:
         os.makedirs(os.path.dirname(os.path.abspath(args.db)), exist_ok=True)
-        cmd = ["bench", "--no-progress", "--db", args.db, "--name", NAME, "-p", planners_arg(args.planners),
+        cmd = ["bench", "--no-progress", "--db", args.db, "--name", NAME, "-p", planners,
                "--limit", str(args.rows_per_map)]
         found = dev_maps(args.maps)
         if not found:

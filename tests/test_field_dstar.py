@@ -128,3 +128,28 @@ def test_bad_options_are_refused_with_the_planners_own_name(capsys):
         assert main(argv) == 2
         err = capsys.readouterr().err.strip().splitlines()
         assert len(err) == 1 and err[0].startswith("error: ") and needle in err[0], err
+
+
+def test_a_broken_invariant_is_an_error_not_a_heuristic_stop(monkeypatch):
+    """rhs(s_start) finite but no successor: a broken invariant (status ``error``, as in
+    dstar-lite), never ``gave_up``."""
+    monkeypatch.setattr(FieldDStar, "next_point", lambda self, here, p, at_node: None)
+    monkeypatch.setattr(FieldDStar, "choose", lambda self: -1)
+    r = nspmr.simulate("crossing", FieldDStar())
+    assert r.status is nspmr.Status.ERROR and "no successor" in r.message, r.message
+
+
+@pytest.mark.parametrize("script, args, needle", [
+    ("nspmr_m_vs_baselines.py", ["--planners", "bogus", "--report-only"], "--planners"),
+    ("nspmr_m_vs_baselines.py", ["--report-only", "--db", "/nonexistent/x.sqlite"], "x.sqlite"),
+    ("field_dstar_vs_dstar_lite.py", ["--rays", "12"], "--rays")])
+def test_the_comparison_scripts_refuse_bad_input_in_one_line(script, args, needle):
+    import pathlib
+    import subprocess
+    import sys
+    path = pathlib.Path(__file__).resolve().parents[1] / "benchmarks" / script
+    p = subprocess.run([sys.executable, str(path), *args], capture_output=True, text=True,
+                       timeout=60)
+    lines = p.stderr.strip().splitlines()
+    assert p.returncode == 2 and len(lines) == 1, p.stderr
+    assert lines[0].startswith("error: ") and needle in lines[0]

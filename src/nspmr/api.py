@@ -8,6 +8,7 @@ import numbers
 import os
 from dataclasses import replace
 
+from nspmr.core import checks
 from nspmr.core.errors import InputError, OptionError
 from nspmr.core.limits import MAX_COORDINATE
 from nspmr.core.observation import Point
@@ -98,32 +99,13 @@ def _is_ros_map(path: str) -> bool:
 
 def _positive_arg(v, source: str, key: str) -> float:
     """A positive finite real number (not a bool), as a float, or InputError naming ``key``."""
-    if not isinstance(v, numbers.Real) or isinstance(v, bool):
-        raise InputError(source, key, f"expected a positive number, got {type(v).__name__} "
-                         f"{v!r:.60}")
-    try:
-        f = float(v)
-    except OverflowError:
-        raise InputError(source, key, "is too large for a float") from None
-    if not (math.isfinite(f) and f > 0):
-        raise InputError(source, key, f"must be a positive finite number, got {v!r:.60}")
-    return f
+    return checks.number(v, source, key, lo=0.0, lo_open=True, error=InputError)
 
 
 def _nonnegative_arg(v, source: str, key: str) -> float:
-    """Zero or a positive finite real number (not a bool) of at most MAX_COORDINATE, as a float,
-    or InputError naming ``key``."""
-    if not isinstance(v, numbers.Real) or isinstance(v, bool):
-        raise InputError(source, key, f"expected a number >= 0, got {type(v).__name__} "
-                         f"{v!r:.60}")
-    try:
-        f = float(v)
-    except OverflowError:
-        raise InputError(source, key, "is too large for a float") from None
-    if not (math.isfinite(f) and 0 <= f <= MAX_COORDINATE):
-        raise InputError(source, key, f"must be a finite number in [0, {MAX_COORDINATE:g}] m, "
-                         f"got {v!r:.60}")
-    return f
+    """Zero or a positive finite number of at most MAX_COORDINATE metres, as a float, or
+    InputError naming ``key``."""
+    return checks.number(v, source, key, lo=0.0, hi=MAX_COORDINATE, error=InputError)
 
 
 def _point_arg(v, source: str, key: str) -> Point | None:

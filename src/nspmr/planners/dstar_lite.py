@@ -512,7 +512,10 @@ class DStarLite(IncrementalSearch, Planner):
                 best, best_value, best_d = k, value, d
         return best
 
-    def act(self, obs: Observation) -> Action:
+    def sense(self, obs: Observation) -> Action | None:
+        """The top of Fig. 4's loop, shared with Field D*: s_start = the robot's cell, the
+        last move onto the goal when it is in sight, then the scan for changed edge costs
+        and the search they call for (the first search, Main(), on the first step)."""
         # move to s_start: the robot stands at the centre of the cell it moved to
         self.s_start = self.cell_of(obs.position)
         here = self.s_start
@@ -528,6 +531,13 @@ class DStarLite(IncrementalSearch, Planner):
         elif not self.started:
             self.compute_shortest_path()                # Main(): the first search
         self.started = True
+        return None
+
+    def act(self, obs: Observation) -> Action:
+        last = self.sense(obs)
+        if last is not None:
+            return last
+        here = self.s_start
         every = len(obs.angles) // 8
         for _ in range(9):
             # Fig. 4: "if (rhs(s_start) = inf) then there is no known path"

@@ -90,7 +90,11 @@ every trajectory for collisions independently.  The last move onto the goal is
 
 Unreachable.  Every ``dstar-lite`` move is also a Field D* move (above), so every rhs is at
 most ``dstar-lite``'s on the same memory: when rhs(s_start) is infinite, it is infinite for
-``dstar-lite`` too, and the answer is that planner's proven ``unreachable``.
+``dstar-lite`` too, and the answer is that planner's proven ``unreachable``.  A broken
+invariant (rhs finite but no successor; more than 8 replans in one step) raises
+``PlannerError`` (status ``error``), as in ``dstar-lite``; the one heuristic stop is a robot
+on an edge whose nearer end's ray reads blocked (only if something moved there).  The top
+of each step (locate, last move onto the goal, scan, search) is ``DStarLite.sense``.
 """
 
 from __future__ import annotations
@@ -98,6 +102,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+from nspmr.core.errors import PlannerError
 from nspmr.core.observation import Observation
 from ._lattice import AXIS, DIAG
 from ._search import INF
@@ -337,18 +342,10 @@ class FieldDStar(DStarLite):
         return (self.origin[0] + self.size * q[0], self.origin[1] + self.size * q[1])
 
     def act(self, obs: Observation) -> Action:
-        self.s_start = self.cell_of(obs.position)
+        last = self.sense(obs)                          # dstar-lite's: locate, scan, search
+        if last is not None:
+            return last
         here = self.s_start
-        self.visited.add(here)
-        if here in self.goal_cells and obs.goal_range > obs.goal_distance + _EPS:
-            return Action.move_to(self.goal)
-        cells = self.scan(obs)
-        goal_edge = here if (here in self.goal_cells and here not in self.goal_cut) else None
-        if cells or goal_edge is not None:
-            self.learn(cells=cells, goal_edge=goal_edge)
-        elif not self.started:
-            self.compute_shortest_path()
-        self.started = True
         p = self.where(obs.position)
         hi, hj = ij(here)
         at_node = math.hypot(p[0] - hi, p[1] - hj) < 1e-7
@@ -374,17 +371,18 @@ class FieldDStar(DStarLite):
                 k = round(math.atan2(dy, dx) / (math.pi / 4)) % 8
                 if float(obs.ranges[k * every]) > length + _EPS:
                     return Action.move_to(self.centre(here))
-                return Action.give_up("internal error: stuck on an edge, its end's ray is short")
+                # (possible only if something moved onto the edge the robot came along)
+                return Action.give_up("on an edge whose nearer end's ray reads blocked")
             # dstar-lite's move: along a lattice direction, checked by its own ray
             k = self.choose()
             if k < 0:
-                return Action.give_up("internal error: rhs(s_start) is finite but no successor is")
+                raise PlannerError("rhs(s_start) is finite but no successor is")
             t = here + DN[k]
             if float(obs.ranges[k * every]) > (math.sqrt(2.0) if k % 2 else 1.0) * self.size + _EPS:
                 self.counts["moves"] += 1
                 return Action.move_to(self.centre(t))
             self.learn(edges=[(here, t)])
-        return Action.give_up("internal error: more than 8 replans in one step")
+        raise PlannerError("more than 8 replans in one step")
 
     def next_point(self, here, p, at_node):
         """The next point of the path (cell units), read from g values made exact first."""
