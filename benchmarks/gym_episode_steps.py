@@ -31,7 +31,7 @@ def main() -> None:
                     help="comma-separated (default nspmr,bug1,bug2,tangentbug,dstar-lite,nspmr-m)")
     args = ap.parse_args()
     planners = args.planners
-    print(f"| scenario | straight | safety bound | " + " | ".join(planners) + " |")
+    print("| scenario | straight | safety bound | " + " | ".join(planners) + " |")
     print("|---" * (3 + len(planners)) + "|")
     for name in BUILTIN:
         s = nspmr.load_scenario(name)

@@ -43,7 +43,8 @@ import statistics
 import subprocess
 import sys
 import time
-from typing import Callable, Iterable, NoReturn, Sequence
+from collections.abc import Callable, Iterable, Sequence
+from typing import NoReturn
 
 #: the repository this file belongs to
 ROOT = pathlib.Path(__file__).resolve().parent.parent
@@ -181,7 +182,7 @@ class Clock:
         self.cpu = 0.0
         self._t = self._c = 0.0
 
-    def __enter__(self) -> "Clock":
+    def __enter__(self) -> Clock:
         self._t, self._c = time.perf_counter(), time.process_time()
         return self
 
@@ -401,7 +402,7 @@ class JsonLines:
             self._f.close()
             self._f = None
 
-    def __enter__(self) -> "JsonLines":
+    def __enter__(self) -> JsonLines:
         return self
 
     def __exit__(self, *exc) -> None:

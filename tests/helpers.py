@@ -7,9 +7,8 @@ import os
 import pathlib
 from collections import deque
 
-import pytest
-
 import numpy as np
+import pytest
 import shapely
 
 from nspmr.scenarios.spec import Scenario

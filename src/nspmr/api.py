@@ -15,8 +15,14 @@ from nspmr.core.limits import MAX_COORDINATE, MAX_STEPS, MAX_TIMEOUT
 from nspmr.core.observation import Point
 from nspmr.planners import PLANNERS, Planner, PlannerConfig, make_planner
 from nspmr.scenarios.catalogue import BUILTIN
-from nspmr.scenarios.spec import (Robot, Scenario, ScenarioError, check_point, read_scenario,
-                                  validate_placement)
+from nspmr.scenarios.spec import (
+    Robot,
+    Scenario,
+    ScenarioError,
+    check_point,
+    read_scenario,
+    validate_placement,
+)
 from nspmr.sim.noise import Noise
 from nspmr.sim.result import Result
 from nspmr.sim.simulator import Run, run

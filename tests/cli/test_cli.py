@@ -8,9 +8,8 @@ import sys
 
 import pytest
 
-from nspmr.cli import main
-
 from helpers import BOX_YAML  # noqa: E402
+from nspmr.cli import main
 
 GOOD = BOX_YAML
 

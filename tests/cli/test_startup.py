@@ -57,15 +57,16 @@ def test_unknown_names_still_raise_attribute_error():
 
     for mod in (nspmr, nspmr.world, nspmr.planners):
         with pytest.raises(AttributeError):
-            mod.NoSuchThing
+            _ = mod.NoSuchThing
 
 
 def test_worlds_survive_pickling():
     import pickle
 
+    import numpy as np
+
     import nspmr
     from nspmr.world.grid import GridMap, GridWorld
-    import numpy as np
 
     w = pickle.loads(pickle.dumps(nspmr.load_scenario("paper-1").world()))
     assert w.collides((0.0, 0.0), (25.0, 25.0))

@@ -62,7 +62,7 @@ def test_legend_names_start_and_goal_and_events_are_in_run_colours():
     assert labels[:2] == ["start (O)", "goal (S)"]
     assert "hit point (in the run's colour)" in labels
     # the runs come before the event kinds in the legend
-    assert labels.index("bug2: %.2f m" % runs[1].path_length) < labels.index(
+    assert labels.index(f"bug2: {runs[1].path_length:.2f} m") < labels.index(
         "hit point (in the run's colour)")
 
 

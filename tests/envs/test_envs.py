@@ -10,11 +10,12 @@ import pytest
 
 gym = pytest.importorskip("gymnasium")
 
+from gymnasium.utils.env_checker import check_env  # noqa: E402
+
 import nspmr  # noqa: E402
 import nspmr.envs  # noqa: E402
-from nspmr.envs.navigate import NavigateEnv  # noqa: E402
 from helpers import DEV_PAIRS, collision_free, requires_movingai  # noqa: E402
-from gymnasium.utils.env_checker import check_env  # noqa: E402
+from nspmr.envs.navigate import NavigateEnv  # noqa: E402
 
 
 def drive(env, planner="nspmr", seed=0):
@@ -101,7 +102,7 @@ def test_collision_terminates_and_is_penalised():
 def test_truncated_on_the_step_limit():
     env = gym.make("nspmr/Navigate-v0", scenario="paper-1", max_steps=5)
     env.reset(seed=0)
-    for k in range(5):
+    for _ in range(5):
         obs, reward, terminated, truncated, info = env.step(1)
     assert truncated and not terminated and info["status"] == "step_limit"
     assert reward == pytest.approx(-0.1 * math.sqrt(2))
@@ -278,7 +279,7 @@ def test_sync_vector_env():
     obs, info = venv.reset(seed=[0, 1, 2])
     assert obs["ranges"].shape == (n, 8) and obs["ranges"].dtype == np.float64
     assert obs["goal"].shape == (n, 2) and obs["goal_range"].shape == (n, 1)
-    for t in range(4):
+    for _ in range(4):
         obs, reward, terminated, truncated, info = venv.step(np.array([1, 2, 0]))
         assert reward.shape == (n,) and venv.observation_space.contains(obs)
     assert truncated.all() and not terminated.any()

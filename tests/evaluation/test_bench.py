@@ -10,11 +10,11 @@ import time
 
 import pytest
 
-from nspmr.evaluation import bench as b
+from helpers import DEV, requires_movingai  # noqa: E402
 from nspmr.cli import main
+from nspmr.evaluation import bench as b
 from nspmr.evaluation.report import CSV_COLUMNS, load_groups
 
-from helpers import DEV, requires_movingai  # noqa: E402
 EMPTY = (f"{DEV}/empty-16-16.map", f"{DEV}/empty-16-16-even-10.scen")
 ROOM = (f"{DEV}/room-32-32-4.map", f"{DEV}/room-32-32-4-even-10.scen")
 

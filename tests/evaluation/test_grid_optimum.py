@@ -8,12 +8,11 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from helpers import grown_cells_shortest
 from nspmr.evaluation import grid_optimum as go
 from nspmr.evaluation.optimum import ANY_ANGLE, octile_length, shortest_path
 from nspmr.scenarios.spec import Robot, Scenario
 from nspmr.world.grid import GridMap
-
-from helpers import grown_cells_shortest
 
 
 def grid_scenario(blocked, start, goal, res=1.0, radius=0.0):

@@ -8,12 +8,11 @@ import sqlite3
 import numpy as np
 import pytest
 
+import browser
+from helpers import write_ros_map
 from nspmr.cli import main
 from nspmr.evaluation import html
 from nspmr.evaluation import trajectories as tr
-
-import browser
-from helpers import write_ros_map
 
 
 @pytest.fixture(scope="module")

@@ -11,13 +11,12 @@ import os
 import pytest
 
 import nspmr
+from helpers import DEV_PAIRS, requires_movingai
 from nspmr.evaluation.optimum import octile_length, shortest_path
 from nspmr.planners import PLANNERS
 from nspmr.scenarios.catalogue import BUILTIN
 from nspmr.scenarios.generate import SUITES
 from nspmr.world.maps import load_movingai_scen
-
-from helpers import DEV_PAIRS, requires_movingai
 
 #: (world, planner) runs of more than ~5 s on one core, left to the slow set
 #: (``NSPMR_SLOW=1`` runs them too)

@@ -12,9 +12,8 @@ import time
 import pytest
 
 import nspmr
-from nspmr.cli import main
-
 from helpers import BOX_YAML  # noqa: E402
+from nspmr.cli import main
 from nspmr.core.errors import InputError
 from nspmr.core.limits import MAX_CELLS, MAX_SWEPT_TESTS
 

@@ -12,9 +12,9 @@ import random
 
 import numpy as np
 import pytest
+from hostile_cases import scenario_yaml
 
 import nspmr
-from hostile_cases import scenario_yaml
 from nspmr.scenarios.spec import Robot
 
 NAN = math.nan
@@ -179,7 +179,7 @@ def test_warnings_around_an_error_are_held_back(in_tmp, refused, monkeypatch):
 
     def noisy(args):
         np.float64(1.0) / np.float64(0.0)
-        warnings.warn("a third-party library says something", UserWarning)
+        warnings.warn("a third-party library says something", UserWarning, stacklevel=2)
         return real(args)
 
     def show(message, category, filename, lineno, file=None, line=None):

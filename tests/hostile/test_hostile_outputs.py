@@ -14,8 +14,8 @@ import sys
 import tempfile
 
 import pytest
-
 from hostile_cases import scenario_yaml
+
 from nspmr.cli import main
 
 FULL = OSError(errno.ENOSPC, "No space left on device")

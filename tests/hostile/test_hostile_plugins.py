@@ -11,11 +11,9 @@ them, within a bound on time.
 import json
 import math
 import os
-import pathlib
 import subprocess
 import sys
 import time
-import warnings
 from dataclasses import dataclass
 
 import numpy as np
@@ -26,7 +24,7 @@ from nspmr.cli import main
 from nspmr.core.limits import MAX_RAYS
 from nspmr.evaluation.conformance import ConformanceError, check_planner
 from nspmr.planners import PLANNERS
-from nspmr.planners.registry import ORIGINS, _VERSIONS
+from nspmr.planners.registry import _VERSIONS, ORIGINS
 
 
 @dataclass

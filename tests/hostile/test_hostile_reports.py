@@ -14,9 +14,10 @@ import os
 import re
 
 import pytest
-from hypothesis import given, strategies as st
-
 from hostile_cases import HOSTILE, hostile_names, scenario_yaml
+from hypothesis import given
+from hypothesis import strategies as st
+
 from nspmr.cli import main
 
 #: OWASP's formula starts, and the line breaks of str.splitlines (as nspmr.core.cells has them)
@@ -165,7 +166,8 @@ def test_plain_text_never_starts_mathtext(text):
 @given(st.lists(st.text(alphabet=st.sampled_from(HOSTILE + list("ab\\ ")), max_size=8),
                 min_size=1, max_size=5))
 def test_markdown_cells_round_trip(cells):
-    from nspmr.core.cells import LINE_BREAKS as breaks, md_cell, md_split
+    from nspmr.core.cells import LINE_BREAKS as breaks
+    from nspmr.core.cells import md_cell, md_split
 
     assert breaks == LINE_BREAKS
     row = "| " + " | ".join(md_cell(c) for c in cells) + " |"

@@ -12,7 +12,7 @@ import pytest
 import nspmr
 from nspmr.cli import main
 from nspmr.planners import PLANNERS, Action, Planner
-from nspmr.planners.registry import ORIGINS, _VERSIONS
+from nspmr.planners.registry import _VERSIONS, ORIGINS
 
 
 @dataclass

@@ -9,11 +9,10 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import nspmr
+from helpers import DEV_PAIRS, requires_movingai
 from nspmr.kernels.nspmr import py_hypot, py_round9
 from nspmr.scenarios.catalogue import BUILTIN
 from nspmr.sim import compiled
-
-from helpers import DEV_PAIRS, requires_movingai
 
 CAP = 3000   # steps per run: enough to exercise every rule, quick in the readable loop
 

@@ -138,7 +138,7 @@ def test_free_lengths_match_the_numpy_form(n, max_range, standoff, seed, ignore,
 @settings(max_examples=200, deadline=None)
 @given(st.integers(0, 40), st.integers(1, 64), st.floats(0.01, 2.0), st.integers(0, 2**32 - 1))
 def test_visbug_nearest_matches_the_numpy_form(m, k, reach, seed):
-    from nspmr.planners.bug.visbug import _View, _point_segment_distances
+    from nspmr.planners.bug.visbug import _point_segment_distances, _View
 
     rng = np.random.default_rng(seed)
     ax, ay, bx, by = (rng.uniform(-2, 2, m) for _ in range(4))

@@ -9,14 +9,13 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import nspmr
-from nspmr.scenarios.generate import u_cup, walled_goal
+from helpers import assert_collision_free
 from nspmr.core.observation import SensorConfig
 from nspmr.planners.bug.boundary import BoundaryFollower, free_clearance, goal_step
+from nspmr.scenarios.generate import u_cup, walled_goal
 from nspmr.scenarios.spec import Scenario
 from nspmr.sim.sensing import RangeSensor
 from nspmr.world import PolygonWorld
-
-from helpers import assert_collision_free
 
 
 def test_bug2_on_paper1_is_within_ten_percent_of_the_paper():
@@ -165,9 +164,8 @@ def test_bug_sensor_ring_must_hold_the_lattice_directions():
        st.sampled_from(["bug1", "bug2"]), st.sampled_from(["left", "right"]))
 def test_bugs_reach_every_goal_with_room_to_spare(seed, kind, planner, turn):
     """Where a 0.5 m clearance path exists (standoff 0.3 m), Bug1 and Bug2 always arrive."""
-    from nspmr.scenarios.generate import random_polygons, triangles
-
     from helpers import reachable_with_clearance
+    from nspmr.scenarios.generate import random_polygons, triangles
 
     scen = random_polygons(30, seed=seed, density=0.18) if kind == "random" \
         else triangles(20, seed=seed)

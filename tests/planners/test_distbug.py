@@ -8,13 +8,12 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import nspmr
-from nspmr.scenarios.generate import random_polygons, triangles, walled_goal
+from helpers import assert_collision_free, random_traps, reachable_with_clearance
 from nspmr.planners.bug.boundary import free_clearance, goal_step
 from nspmr.planners.bug.distbug import DistBug, free_travel
+from nspmr.scenarios.generate import random_polygons, triangles, walled_goal
 from nspmr.scenarios.spec import Scenario
 from nspmr.sim.sensing import RangeSensor
-
-from helpers import assert_collision_free, random_traps, reachable_with_clearance
 
 # a wall across the start-goal line, the goal far beyond the sensor's range
 WALL = Scenario(name="wall", start=(0.0, 0.0), goal=(10.0, 0.0),
@@ -155,7 +154,7 @@ def test_d_min_is_recorded_per_boundary():
     last = hits[-1]
     planner2 = DistBug(step=0.2, sensor_range=1.0)
     planner2.reset(scen.start, scen.goal)
-    for i, p in enumerate(r.trajectory):
+    for i in range(len(r.trajectory)):
         obs = replay(scen, planner2, r, i)
         planner2.act(obs)
         if i == last.step:

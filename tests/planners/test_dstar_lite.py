@@ -11,19 +11,21 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import nspmr
-from nspmr.scenarios.generate import random_polygons, u_cup, walled_goal
-from nspmr.world.grid import GridMap
-from nspmr.world.maps import load_movingai_scen
+from helpers import (  # noqa: E402
+    DEV_PAIRS,
+    assert_collision_free,
+    reachable_with_clearance,
+    readable_core,  # noqa: E402,F401
+    requires_movingai,
+)
 from nspmr.core.observation import Observation, SensorConfig
+from nspmr.evaluation.optimum import octile_path, shortest_path
 from nspmr.planners.search.dstar_lite import AXIS, DIAG, DIR_OF, DN, GOAL, INF, DStarLite, ij
 from nspmr.planners.search.dstar_lite import vertex as V
-from nspmr.evaluation.optimum import octile_path, shortest_path
+from nspmr.scenarios.generate import random_polygons, u_cup, walled_goal
 from nspmr.scenarios.spec import Robot, Scenario
-
-from helpers import assert_collision_free, reachable_with_clearance
-
-from helpers import DEV_PAIRS, requires_movingai  # noqa: E402
-from helpers import readable_core  # noqa: E402,F401
+from nspmr.world.grid import GridMap
+from nspmr.world.maps import load_movingai_scen
 
 # this module tests the readable core (its dicts and methods); the compiled twin is held
 # to it by tests/planners/test_search_twin.py

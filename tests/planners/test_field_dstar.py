@@ -7,14 +7,17 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import nspmr
+from helpers import (
+    DEV_PAIRS,
+    assert_collision_free,
+    readable_core,  # noqa: E402,F401
+    requires_movingai,
+)
 from nspmr.planners import PLANNERS
-from nspmr.planners.search.field_dstar import ALPHA, PAIRS, FieldDStar
 from nspmr.planners.search.dstar_lite import AXIS, DIAG, DN, INF
 from nspmr.planners.search.dstar_lite import vertex as V
+from nspmr.planners.search.field_dstar import ALPHA, PAIRS, FieldDStar
 from nspmr.world.maps import load_movingai_scen
-
-from helpers import DEV_PAIRS, assert_collision_free, requires_movingai
-from helpers import readable_core  # noqa: E402,F401
 
 # this module tests the readable core (its dicts and methods); the compiled twin is held
 # to it by tests/planners/test_search_twin.py

@@ -9,13 +9,22 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import nspmr
-from nspmr.scenarios.generate import random_polygons, walled_goal
-from nspmr.core.observation import Observation, SensorConfig
-from nspmr.planners.fuzzy import (RULES, STEER, Fuzzy, defuzzify, distance_terms, goal_terms,
-                                  rule_strengths, steer, trapezoid, triangle)
-from nspmr.evaluation.optimum import shortest_path
-
 from helpers import assert_collision_free
+from nspmr.core.observation import Observation, SensorConfig
+from nspmr.evaluation.optimum import shortest_path
+from nspmr.planners.fuzzy import (
+    RULES,
+    STEER,
+    Fuzzy,
+    defuzzify,
+    distance_terms,
+    goal_terms,
+    rule_strengths,
+    steer,
+    trapezoid,
+    triangle,
+)
+from nspmr.scenarios.generate import random_polygons, walled_goal
 
 RAYS = 72
 ANGLES = SensorConfig(RAYS, 1.0).angles()

@@ -9,12 +9,11 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import nspmr
-from nspmr.scenarios.generate import u_cup, wall
+from helpers import assert_collision_free, lattice_reachable
 from nspmr.core.observation import Observation
 from nspmr.planners.nspmr.planner import NSPMR
+from nspmr.scenarios.generate import u_cup, wall
 from nspmr.scenarios.spec import Robot, Scenario
-
-from helpers import assert_collision_free, lattice_reachable
 
 FREE = [9.0] * 8
 E, NE, N, NW, W, SW, S, SE = range(8)

@@ -13,15 +13,25 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import nspmr
+from helpers import assert_collision_free
+from nspmr.core.observation import Observation
+from nspmr.evaluation.optimum import shortest_path
+from nspmr.planners.nspmr.planner import NSPMR
+from nspmr.planners.nspmr_m import (
+    AXIS,
+    COST,
+    DIAG,
+    INF,
+    LEN,
+    NSPMRM,
+    Memory,
+    Search,
+    edge_key,
+    ij_of,
+    node_of,
+)
 from nspmr.scenarios.generate import indoor, maze, u_cup, walled_goal
 from nspmr.world.maps import load_movingai_scen
-from nspmr.core.observation import Observation
-from nspmr.planners.nspmr.planner import NSPMR
-from nspmr.planners.nspmr_m import (AXIS, COST, DIAG, INF, LEN, NSPMRM, Memory, Search,
-                                    edge_key, ij_of, node_of)
-from nspmr.evaluation.optimum import shortest_path
-
-from helpers import assert_collision_free
 
 E, NE, N, NW, W, SW, S, SE = range(8)
 P = 0.1                                   # the lattice pitch of step 0.2
@@ -527,6 +537,7 @@ def test_a_dev_map_row_where_0_1_took_the_staircase_walls_for_open():
     """room-32-32-4 row 8: 0.1 walked 43.52 m along staircase walls it believed had gaps at
     their corners; the corner rule closes them (38.01 m, the optimum 37.9 m is octile)."""
     import os
+
     from helpers import DEV
     m = os.path.join(DEV, "room-32-32-4.map")
     s = os.path.join(DEV, "room-32-32-4-even-10.scen")
@@ -599,6 +610,7 @@ def test_72_rays_rejoin_the_lattice_along_their_own_lattice_rays():
     """room-32-32-4 rows 97 and 124 with 72 rays: the rejoin after a flight once read ray k
     of the 72 as if it were I(k+1) of the 8 and moved into a wall."""
     import os
+
     from helpers import DEV
     m = os.path.join(DEV, "room-32-32-4.map")
     s = os.path.join(DEV, "room-32-32-4-even-10.scen")

@@ -9,16 +9,21 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import nspmr
-from nspmr.scenarios.generate import random_polygons, triangles, walled_goal
+from helpers import assert_collision_free, seeded_traps
 from nspmr.core.observation import Observation, SensorConfig
-from nspmr.planners.bug.pointbug import (UNLIMITED_RANGE, enclosed, PointBug, approach, seen_surface,
-                                     sudden_points)
 from nspmr.evaluation.optimum import shortest_path
+from nspmr.planners.bug.pointbug import (
+    UNLIMITED_RANGE,
+    PointBug,
+    approach,
+    enclosed,
+    seen_surface,
+    sudden_points,
+)
+from nspmr.scenarios.generate import random_polygons, triangles, walled_goal
 from nspmr.scenarios.spec import Scenario
 from nspmr.sim.sensing import RangeSensor
 from nspmr.world import PolygonWorld
-
-from helpers import assert_collision_free, seeded_traps
 
 CLEAN = (nspmr.Status.REACHED, nspmr.Status.UNREACHABLE, nspmr.Status.GAVE_UP)
 

@@ -15,10 +15,9 @@ import dataclasses
 import pytest
 
 import nspmr
+from helpers import DEV_PAIRS, requires_movingai
 from nspmr.scenarios.catalogue import BUILTIN
 from nspmr.scenarios.generate import SUITES
-
-from helpers import DEV_PAIRS, requires_movingai
 
 PLANNERS = ["dstar-lite", "field-dstar", "nspmr-m"]
 RAYS = [8, 72]

@@ -10,17 +10,27 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import nspmr
-from nspmr.scenarios.generate import maze, random_polygons, spiral, u_cup, walled_goal
+from helpers import (  # noqa: E402
+    DEV,
+    assert_collision_free,
+    reachable_with_clearance,
+    requires_movingai,
+    seeded_traps,
+)
 from nspmr.core.observation import Observation, SensorConfig
-from nspmr.planners.bug.boundary import free_clearance, goal_step
-from nspmr.planners.bug.tangentbug import (TangentBug, aimed, continuity_labels, free_lengths,
-                                       ltg_nodes, range_breaks)
 from nspmr.evaluation.optimum import shortest_path
+from nspmr.planners.bug.boundary import free_clearance, goal_step
+from nspmr.planners.bug.tangentbug import (
+    TangentBug,
+    aimed,
+    continuity_labels,
+    free_lengths,
+    ltg_nodes,
+    range_breaks,
+)
+from nspmr.scenarios.generate import maze, random_polygons, spiral, u_cup, walled_goal
 from nspmr.sim.sensing import RangeSensor
 
-from helpers import assert_collision_free, reachable_with_clearance, seeded_traps
-
-from helpers import DEV, requires_movingai  # noqa: E402
 S = 0.3                      # the default standoff
 GAP, LINE = 2 * S, 0.5 * S   # what the planner passes to ltg_nodes by default
 
@@ -219,7 +229,7 @@ def test_each_leave_lowers_the_record():
         records = []
         original = p._leave_test
 
-        def leave_test(obs, original=original):
+        def leave_test(obs, original=original, p=p, records=records):
             left = original(obs)
             if left:
                 records.append(p.record)

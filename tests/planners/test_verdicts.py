@@ -14,6 +14,7 @@ import numpy as np
 import pytest
 
 import nspmr
+from helpers import DEV_PAIRS, requires_movingai, write_ros_map
 from nspmr.api import load_scenario, simulate
 from nspmr.core.observation import Observation
 from nspmr.evaluation.optimum import shortest_path
@@ -21,8 +22,6 @@ from nspmr.planners import make_planner
 from nspmr.planners.bug.boundary import BoundaryFollower
 from nspmr.planners.bug.loops import loop_problem, narrow_gap
 from nspmr.scenarios.generate import SUITES
-
-from helpers import DEV_PAIRS, requires_movingai, write_ros_map
 
 # nav2's depot map, read in place from ../shared beside the repository (skipped without it)
 DEPOT = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "..", "shared",
@@ -97,7 +96,6 @@ def test_a_walled_goal_is_still_unreachable():
 def ring(position, goal, ranges, max_range=1.0):
     n = len(ranges)
     angles = np.arange(n) * (2 * math.pi / n)
-    gx, gy = goal[0] - position[0], goal[1] - position[1]
     return Observation(position=position, goal=goal, angles=angles,
                        ranges=np.asarray(ranges, dtype=float), max_range=max_range,
                        goal_range=max_range, time=0.0, step=0)

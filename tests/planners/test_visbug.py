@@ -9,17 +9,15 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import nspmr
-from nspmr.scenarios.generate import random_polygons, triangles, wall, \
-    walled_goal
+from helpers import assert_collision_free, random_traps, reachable_with_clearance
 from nspmr.core.observation import SensorConfig
 from nspmr.planners.bug.boundary import free_clearance
 from nspmr.planners.bug.distbug import free_travel
 from nspmr.planners.bug.visbug import BLOCKED, FREE, UNKNOWN, VisBug, _View
+from nspmr.scenarios.generate import random_polygons, triangles, wall, walled_goal
 from nspmr.scenarios.spec import Scenario
 from nspmr.sim.sensing import RangeSensor
 from nspmr.world import PolygonWorld
-
-from helpers import assert_collision_free, random_traps, reachable_with_clearance
 
 WALL = Scenario(name="wall", start=(0.0, 0.0), goal=(10.0, 0.0),
                 obstacles=(((3.0, -2.0), (3.4, -2.0), (3.4, 2.0), (3.0, 2.0)),))

@@ -3,11 +3,10 @@
 import pytest
 
 import nspmr
-from nspmr.scenarios.generate import walled_goal
-from nspmr.evaluation.optimum import shortest_path
-from nspmr.scenarios.spec import Robot, Scenario
-
 from helpers import assert_collision_free, seeded_traps
+from nspmr.evaluation.optimum import shortest_path
+from nspmr.scenarios.generate import walled_goal
+from nspmr.scenarios.spec import Robot, Scenario
 
 PLANNERS = ["nspmr", "bug1", "bug2"]
 

@@ -4,8 +4,8 @@ import pytest
 import yaml
 
 import nspmr
-from nspmr.scenarios.spec import ScenarioError, parse_scenario, scenario_from_dict
 from nspmr.scenarios.catalogue import BUILTIN
+from nspmr.scenarios.spec import ScenarioError, parse_scenario, scenario_from_dict
 
 
 def test_paper1_is_table3_with_the_typo_fixed():

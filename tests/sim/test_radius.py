@@ -14,6 +14,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import nspmr
+from helpers import collision_free, write_ros_map  # noqa: F401 (used below)
 from nspmr.api import load_scenario, simulate
 from nspmr.cli import main
 from nspmr.core.errors import ScenarioError
@@ -22,8 +23,6 @@ from nspmr.planners import PLANNERS
 from nspmr.scenarios.spec import parse_scenario
 from nspmr.world import configspace as cs
 from nspmr.world.grid import GridMap
-
-from helpers import collision_free, write_ros_map  # noqa: F401 (used below)
 
 BURGER = 0.105          # TurtleBot3 Burger's radius (m)
 # nav2's depot map, read in place from ../shared beside the repository (skipped without it)

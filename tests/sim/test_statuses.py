@@ -14,14 +14,12 @@ import numpy as np
 import pytest
 
 import nspmr
+from helpers import assert_collision_free
 from nspmr import Action, InputError, OptionError, PlannerError, Status
 from nspmr.planners.base import Planner
 from nspmr.planners.bug.tangentbug import TangentBug
 from nspmr.scenarios.generate import random_polygons, u_cup, walled_goal
 from nspmr.world import cache as worlds
-
-from helpers import assert_collision_free
-
 
 # ---- planners that misbehave on purpose ---------------------------------------------------
 

@@ -6,8 +6,8 @@ import numpy as np
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from nspmr.scenarios.generate import random_polygons
 from nspmr.kernels import rays as k
+from nspmr.scenarios.generate import random_polygons
 
 
 def walk(w, origin, dx, dy, tmax):

@@ -9,14 +9,13 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import nspmr
+from helpers import assert_collision_free
 from nspmr.cli import main
-from nspmr.world.dynamic import DynamicWorld, MovingObstacle
-from nspmr.sim.noise import Noise
 from nspmr.planners.base import Action, Planner
+from nspmr.sim.noise import Noise
 from nspmr.sim.simulator import Run, run
 from nspmr.world import PolygonWorld
-
-from helpers import assert_collision_free
+from nspmr.world.dynamic import DynamicWorld, MovingObstacle
 
 BOX = ((0.0, 0.0), (1.0, 0.0), (1.0, 1.0), (0.0, 1.0))
 CAUTIOUS = dict(forget_after=5.0, caution=0.3)

@@ -8,14 +8,18 @@ import numpy as np
 import pytest
 
 import nspmr
+from helpers import DEV, DEV_PAIRS, requires_movingai  # noqa: E402
 from nspmr.cli import main
-from nspmr.world.maps import (load_image_map, load_movingai_map, load_movingai_scen, load_ros_map,
-                        movingai_centre)
 from nspmr.evaluation.optimum import octile_path
 from nspmr.scenarios.spec import ScenarioError
+from nspmr.world.maps import (
+    load_image_map,
+    load_movingai_map,
+    load_movingai_scen,
+    load_ros_map,
+    movingai_centre,
+)
 
-
-from helpers import DEV, DEV_PAIRS, requires_movingai  # noqa: E402
 PAIRS = DEV_PAIRS
 
 

@@ -39,8 +39,7 @@ if os.path.basename(sys.argv[0]) in ("nspmr", "__main__.py"):
 
 import traceback  # noqa: E402 (after the early handler)
 import warnings  # noqa: E402
-from typing import Sequence
-
+from collections.abc import Sequence
 
 from nspmr._version import __version__
 from nspmr.cli.parser import UsageError, build_parser

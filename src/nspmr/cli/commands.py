@@ -9,7 +9,7 @@ import sys
 
 from nspmr._version import __version__
 from nspmr.api import simulate
-from nspmr.cli.parser import _configs, UsageError, _load
+from nspmr.cli.parser import UsageError, _configs, _load
 from nspmr.evaluation.metrics import SHARP_TURN_DEG, path_metrics
 from nspmr.planners import PlannerConfig
 from nspmr.scenarios.spec import Scenario
@@ -295,9 +295,8 @@ def _cmd_scenario(args) -> int:
 
 
 def _cmd_reproduce(args) -> int:
-    from nspmr.evaluation.reproduce import reproduce
-
     from nspmr.core.output import check_folder
+    from nspmr.evaluation.reproduce import reproduce
 
     out = args.out
     check_folder(out, "--out")

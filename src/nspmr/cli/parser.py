@@ -6,14 +6,23 @@ import argparse
 import math
 import sys
 import textwrap
+from typing import TYPE_CHECKING
 
 from nspmr._version import __version__
 from nspmr.core import checks
 from nspmr.core.errors import InputError
-from nspmr.core.limits import (MAX_COORDINATE, MAX_FRAMES, MAX_NOISE_SEEDS, MAX_ROWS,
-                               MAX_RUN_ID, MAX_STEPS, MAX_TIMEOUT, MAX_WORKERS, MIN_LENGTH)
+from nspmr.core.limits import (
+    MAX_COORDINATE,
+    MAX_FRAMES,
+    MAX_NOISE_SEEDS,
+    MAX_ROWS,
+    MAX_RUN_ID,
+    MAX_STEPS,
+    MAX_TIMEOUT,
+    MAX_WORKERS,
+    MIN_LENGTH,
+)
 from nspmr.planners import PLANNERS, PlannerConfig
-from typing import TYPE_CHECKING
 
 if TYPE_CHECKING:
     from nspmr.scenarios.spec import Scenario

@@ -8,8 +8,15 @@ world.
 """
 
 from nspmr.core.actions import Action, Event
-from nspmr.core.errors import (DatabaseError, InputError, NspmrError, OptionError, OutputError,
-                               PlannerError, ScenarioError)
+from nspmr.core.errors import (
+                               DatabaseError,
+                               InputError,
+                               NspmrError,
+                               OptionError,
+                               OutputError,
+                               PlannerError,
+                               ScenarioError,
+)
 from nspmr.core.observation import Observation, Point, SensorConfig
 from nspmr.core.status import Status
 

@@ -56,7 +56,7 @@ class Action:
         return self.unreachable or self.gave_up
 
     @staticmethod
-    def move_to(target: Point) -> "Action":
+    def move_to(target: Point) -> Action:
         """Move in a straight line to ``target``.
 
         Parameters
@@ -72,7 +72,7 @@ class Action:
         return Action(target=(float(target[0]), float(target[1])))
 
     @staticmethod
-    def declare_unreachable(reason: str) -> "Action":
+    def declare_unreachable(reason: str) -> Action:
         """The verdict, by the rule the planner's source defines, that the goal cannot be reached.
 
         Parameters
@@ -88,7 +88,7 @@ class Action:
         return Action(unreachable=True, reason=reason)
 
     @staticmethod
-    def give_up(reason: str) -> "Action":
+    def give_up(reason: str) -> Action:
         """Stop on a heuristic that proves nothing about the goal.
 
         Parameters
@@ -104,7 +104,7 @@ class Action:
         return Action(gave_up=True, reason=reason)
 
     @staticmethod
-    def stay(seconds: float) -> "Action":
+    def stay(seconds: float) -> Action:
         """Wait in place.
 
         Parameters

@@ -27,7 +27,7 @@ import contextlib
 import errno
 import os
 import tempfile
-from typing import Iterator
+from collections.abc import Iterator
 
 from nspmr.core.errors import OutputError
 

@@ -101,8 +101,8 @@ from nspmr.planners.nspmr.planner import DI, DJ
 from nspmr.scenarios.generate import SUITES
 from nspmr.scenarios.spec import Scenario
 from nspmr.scenarios.validate import check_built
-from nspmr.sim.noise import Noise, NoiseModel, parse_noise
 from nspmr.sim.episode import Episode
+from nspmr.sim.noise import Noise, NoiseModel, parse_noise
 from nspmr.sim.sensing import RangeSensor
 from nspmr.sim.simulator import DEFAULT_GOAL_TOLERANCE, NOISY_GOAL_TOLERANCE
 
@@ -148,13 +148,13 @@ class NavigateEnv(gym.Env):
 
     metadata = {"render_modes": ["human", "rgb_array"], "render_fps": 10}
 
-    def __init__(self, scenario: "str | os.PathLike | Scenario" = "paper-1", *,
+    def __init__(self, scenario: str | os.PathLike | Scenario = "paper-1", *,
                  action_type: str = "lattice", max_steps: int | None = None,
                  sensor_range: float | None = None, rays: int | None = None,
-                 step: float | None = None, noise: "Noise | dict | str | None" = None,
+                 step: float | None = None, noise: Noise | dict | str | None = None,
                  goal_tolerance: float | None = None, reach_reward: float = 100.0,
                  collision_penalty: float = 100.0, render_mode: str | None = None,
-                 max_move: float | None = None, render_size: "int | tuple[int, int]" = 256,
+                 max_move: float | None = None, render_size: int | tuple[int, int] = 256,
                  **load: Any) -> None:
         """``scenario``: a built-in name, a scenario YAML, a map file (with the
         :func:`nspmr.load_scenario` keywords ``start``, ``goal``, ``scen``,

@@ -80,7 +80,7 @@ class PlannerPolicy:
     >>> obs, reward, terminated, truncated, info = env.step(policy(obs))
     """
 
-    def __init__(self, planner: "str | PlannerConfig", env: Any, **options: Any) -> None:
+    def __init__(self, planner: str | PlannerConfig, env: Any, **options: Any) -> None:
         u = env.unwrapped
         if u.action_type == "heading":
             raise ValueError("a planner's moves are points, which heading actions (delta/2 "

@@ -16,10 +16,10 @@ from dataclasses import dataclass
 import shapely
 
 from nspmr._version import __version__
-from nspmr.core import output
 from nspmr.api import load_scenario, simulate
-from nspmr.planners import PLANNERS
+from nspmr.core import output
 from nspmr.evaluation.optimum import shortest_path
+from nspmr.planners import PLANNERS
 from nspmr.sim.result import Result
 
 #: Table 5 of the paper (m); the fuzzy approach of [19] is our ``fuzzy``

@@ -124,7 +124,7 @@ class held:
     during each slice and lets them through between slices.
     """
 
-    def __enter__(self) -> "held":
+    def __enter__(self) -> held:
         self.on = _hold()
         return self
 

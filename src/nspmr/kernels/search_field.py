@@ -14,8 +14,23 @@ import numpy as np
 from numba import njit
 
 from .nspmr import py_hypot
-from .search import (G, INF, PAIRS, RH, RHS, RJ0, RI0, START, compute_cost,
-                     compute_shortest_path, dn, gi_of, move_start, open_mask, square_free)
+from .search import (
+    INF,
+    PAIRS,
+    RH,
+    RHS,
+    RI0,
+    RJ0,
+    START,
+    G,
+    compute_cost,
+    compute_shortest_path,
+    dn,
+    gi_of,
+    move_start,
+    open_mask,
+    square_free,
+)
 
 _PHI = (math.sqrt(5.0) - 1.0) / 2.0
 AXIS_F = 1_000_000.0

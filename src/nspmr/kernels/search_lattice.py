@@ -17,9 +17,28 @@ import numpy as np
 from numba import njit
 
 from .nspmr import py_hypot, py_round9
-from .search import (DI, DJ, G, GOALW, INF, OPEN, PEN, RH, RI0, RJ0, RW, SIDE, add,
-                     compute_shortest_path, dn, goal_of, initialize, lattice_cost, move_start,
-                     update_edge)
+from .search import (
+    DI,
+    DJ,
+    GOALW,
+    INF,
+    OPEN,
+    PEN,
+    RH,
+    RI0,
+    RJ0,
+    RW,
+    SIDE,
+    G,
+    add,
+    compute_shortest_path,
+    dn,
+    goal_of,
+    initialize,
+    lattice_cost,
+    move_start,
+    update_edge,
+)
 
 _M = 1 << 20
 _HALF = _M // 2

@@ -16,17 +16,24 @@ options, written ``NAME:KEY=VALUE:...``.
 
 from __future__ import annotations
 
+from . import registry as _registry
 from .base import Action, Event, Planner
 from .bug import Bug1, Bug2, DistBug, PointBug, TangentBug, VisBug
 from .fuzzy import Fuzzy
 from .nspmr import NSPMR
 from .nspmr_m import NSPMRM
 from .options import MAX_RAYS, OptionSpec, option
-from .registry import (ENTRY_POINT_GROUP, PLANNERS, PlannerConfig, get_planner, load_plugins,
-                       make_planner, planner_version, register_planner)
+from .registry import (
+                       ENTRY_POINT_GROUP,
+                       PLANNERS,
+                       PlannerConfig,
+                       get_planner,
+                       load_plugins,
+                       make_planner,
+                       planner_version,
+                       register_planner,
+)
 from .search import DStarLite, FieldDStar
-
-from . import registry as _registry
 
 _registry._register_builtin(NSPMR, NSPMRM, Bug1, Bug2, TangentBug, DistBug, VisBug, PointBug,
                             Fuzzy, DStarLite, FieldDStar)

@@ -109,8 +109,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from nspmr.planners.options import MAX_RAYS, option
 from nspmr.core.observation import Observation, Point, SensorConfig
+from nspmr.planners.options import MAX_RAYS, option
+
 from .base import Action, Planner
 
 _TWO_PI = 2.0 * math.pi

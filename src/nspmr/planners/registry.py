@@ -180,11 +180,11 @@ class PlannerConfig:
         object.__setattr__(self, "options", tuple(sorted(opts.items())))
 
     @classmethod
-    def of(cls, name: str, options: dict[str, Any] | None = None) -> "PlannerConfig":
+    def of(cls, name: str, options: dict[str, Any] | None = None) -> PlannerConfig:
         return cls(name, tuple((options or {}).items()))
 
     @classmethod
-    def parse(cls, text: str, source: str = "") -> "PlannerConfig":
+    def parse(cls, text: str, source: str = "") -> PlannerConfig:
         """``NAME`` or ``NAME:KEY=VALUE:KEY=VALUE``; values as the options' kinds."""
         if not isinstance(text, str):
             raise OptionError(repr(text), None, "a planner configuration is NAME or "
@@ -209,7 +209,7 @@ class PlannerConfig:
         return cls.of(name, opts)
 
     @classmethod
-    def from_json(cls, name: str, options_json: str) -> "PlannerConfig":
+    def from_json(cls, name: str, options_json: str) -> PlannerConfig:
         return cls.of(name, json.loads(options_json or "{}"))
 
     @property
@@ -227,7 +227,7 @@ class PlannerConfig:
         """The options as JSON with sorted keys (the bench database's form)."""
         return json.dumps(self.as_dict(), sort_keys=True)
 
-    def with_options(self, **more: Any) -> "PlannerConfig":
+    def with_options(self, **more: Any) -> PlannerConfig:
         """This config with further options; its own win over ``more``."""
         return PlannerConfig.of(self.name, {**more, **self.as_dict()})
 
@@ -235,7 +235,7 @@ class PlannerConfig:
         """``NAME:KEY=VALUE...`` with sorted keys, as ``--planners`` takes it."""
         return format_label(self.name, self.as_dict())
 
-    def with_text_options(self, items: list[tuple[str, str]], source: str = "") -> "PlannerConfig":
+    def with_text_options(self, items: list[tuple[str, str]], source: str = "") -> PlannerConfig:
         """This config with ``KEY=VALUE`` texts (e.g. from ``-o``) under its own options."""
         where = f" (in {source})" if source else ""
         cls = self.planner_class

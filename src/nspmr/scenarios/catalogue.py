@@ -2,9 +2,10 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 from importlib import resources
-from typing import TYPE_CHECKING, Callable
+from typing import TYPE_CHECKING
 
 if TYPE_CHECKING:   # the scenario format loads yaml and the worlds: only when a scenario is made
     from nspmr.scenarios.spec import Scenario
@@ -33,7 +34,6 @@ def _named(name: str, factory: str) -> Callable[[], Scenario]:
     """The generator ``factory`` of :mod:`.generate` (imported when a scenario is made: shapely)."""
     def make() -> Scenario:
         from nspmr.scenarios import generate
-
         from nspmr.scenarios.spec import Scenario
 
         s = getattr(generate, factory)()

@@ -22,9 +22,9 @@ import shapely
 from nspmr.core import checks
 from nspmr.core.errors import InputError, ScenarioError
 from nspmr.core.limits import MAX_COORDINATE, MAX_GENERATED, MAX_MOVERS, MAX_SEED
-from nspmr.world.dynamic import MovingObstacle
 from nspmr.core.observation import Point
 from nspmr.scenarios.spec import Robot, Scenario, validate_placement
+from nspmr.world.dynamic import MovingObstacle
 
 
 def wall(a: Point, b: Point, thickness: float) -> tuple[Point, ...]:
@@ -459,8 +459,9 @@ def corridor() -> Scenario:
 
 def paper1_dynamic() -> Scenario:
     """The paper's scenario 1 with two moving boxes between its obstacles."""
-    from nspmr.scenarios.spec import parse_scenario
     from importlib import resources
+
+    from nspmr.scenarios.spec import parse_scenario
 
     base = parse_scenario(resources.files("nspmr.scenarios").joinpath("paper-1.yaml")
                           .read_text("utf-8"), source="paper-1-dynamic")

@@ -41,16 +41,26 @@ from dataclasses import dataclass, field, replace
 from typing import Any
 
 from nspmr.core import checks
-from nspmr.core.limits import (MAX_COORDINATE, MAX_MOVERS, MAX_RAYS, MAX_SENSOR_RANGE, MAX_SPEED,
-                               MAX_SPEED_RATIO, MAX_VERTICES, MAX_YAML_BYTES, MIN_LENGTH,
-                               MIN_SPEED, MIN_STEP_FRACTION)
-from nspmr.world import maps
-from nspmr.world.dynamic import DynamicWorld, MovingObstacle
 from nspmr.core.errors import ScenarioError
-from nspmr.sim.noise import Noise, parse_noise
-from nspmr.world.grid import GridMap, GridWorld
+from nspmr.core.limits import (
+    MAX_COORDINATE,
+    MAX_MOVERS,
+    MAX_RAYS,
+    MAX_SENSOR_RANGE,
+    MAX_SPEED,
+    MAX_SPEED_RATIO,
+    MAX_VERTICES,
+    MAX_YAML_BYTES,
+    MIN_LENGTH,
+    MIN_SPEED,
+    MIN_STEP_FRACTION,
+)
 from nspmr.core.observation import Point
+from nspmr.sim.noise import Noise, parse_noise
+from nspmr.world import maps
 from nspmr.world.cache import world_for
+from nspmr.world.dynamic import DynamicWorld, MovingObstacle
+from nspmr.world.grid import GridMap, GridWorld
 from nspmr.world.polygon import PolygonWorld
 
 TOP_KEYS = ("name", "start", "goal", "bounds", "obstacles", "map", "dynamic_obstacles", "robot",
@@ -162,7 +172,7 @@ class Scenario:
 
     def with_overrides(self, *, step: float | None = None,
                        sensor_range: float | None = None,
-                       radius: float | None = None) -> "Scenario":
+                       radius: float | None = None) -> Scenario:
         """A copy with another robot length, sensor range or radius (None: unchanged).
 
         Parameters

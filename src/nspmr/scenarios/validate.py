@@ -17,8 +17,15 @@ import numpy as np
 
 from nspmr.core import checks
 from nspmr.core.errors import InputError
-from nspmr.core.limits import (MAX_COORDINATE, MAX_RAYS, MAX_SENSOR_RANGE, MAX_SPEED,
-                               MAX_VERTICES, MIN_LENGTH, MIN_SPEED)
+from nspmr.core.limits import (
+    MAX_COORDINATE,
+    MAX_RAYS,
+    MAX_SENSOR_RANGE,
+    MAX_SPEED,
+    MAX_VERTICES,
+    MIN_LENGTH,
+    MIN_SPEED,
+)
 from nspmr.scenarios.spec import Robot, Scenario
 from nspmr.sim.noise import Noise
 

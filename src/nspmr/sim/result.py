@@ -6,10 +6,10 @@ import math
 from dataclasses import dataclass, field
 
 from nspmr._version import __version__
-from nspmr.sim.noise import Noise
-from nspmr.core.observation import Point, SensorConfig
 from nspmr.core.actions import Event
+from nspmr.core.observation import Point, SensorConfig
 from nspmr.core.status import Status
+from nspmr.sim.noise import Noise
 
 
 @dataclass(repr=False)
@@ -81,7 +81,7 @@ class Result:
     events: list[Event] = field(default_factory=list)
     planner_options: dict = field(default_factory=dict)
     stats: dict = field(default_factory=dict)
-    noise: "Noise | None" = None
+    noise: Noise | None = None
     believed_trajectory: list[Point] | None = None   # with odometry noise: where it thought it was
     times: list[float] | None = None                 # simulated time at each trajectory point
 

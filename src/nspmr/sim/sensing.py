@@ -6,8 +6,8 @@ import math
 
 import numpy as np
 
-from nspmr.sim.noise import NoiseModel
 from nspmr.core.observation import Observation, Point, SensorConfig
+from nspmr.sim.noise import NoiseModel
 from nspmr.world.polygon import World
 
 
@@ -34,7 +34,7 @@ class RangeSensor:
 
     def observe(self, world: World, position: Point, goal: Point, t: float = 0.0,
                 step: int = 0, believed: Point | None = None,
-                noise: "NoiseModel | None" = None) -> Observation:
+                noise: NoiseModel | None = None) -> Observation:
         """Sense from the true ``position``; the planner is told ``believed`` (default: the same).
 
         With odometry drift the two differ: the rays leave the true position,

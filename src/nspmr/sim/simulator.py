@@ -54,17 +54,22 @@ from nspmr.core.actions import Action, Event
 from nspmr.core.checks import echo
 from nspmr.core.errors import InputError
 from nspmr.core.limits import MAX_TIMEOUT
-from nspmr.kernels import compile_seconds
 from nspmr.core.observation import Point, SensorConfig
+from nspmr.kernels import compile_seconds
 from nspmr.planners.base import Planner
-from nspmr.sim.contract import (read_events, read_flag, read_stats, read_target, read_wait,
-                                sensor_problem)
+from nspmr.sim.contract import (
+    read_events,
+    read_flag,
+    read_stats,
+    read_target,
+    read_wait,
+    sensor_problem,
+)
 from nspmr.sim.episode import DEFAULT_GOAL_TOLERANCE, NOISY_GOAL_TOLERANCE, Episode  # noqa: F401
 from nspmr.sim.noise import Noise, NoiseModel
 from nspmr.sim.result import Result, Status
 from nspmr.sim.sensing import RangeSensor
 from nspmr.world.polygon import World
-
 
 
 @dataclass(frozen=True)

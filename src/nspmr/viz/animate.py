@@ -12,7 +12,7 @@ from __future__ import annotations
 import bisect
 import math
 import os
-from typing import Sequence
+from collections.abc import Sequence
 
 import numpy as np
 from matplotlib import animation
@@ -24,9 +24,9 @@ from matplotlib.patches import Polygon as PolygonPatch
 from nspmr.core import output
 from nspmr.core.cells import plain
 from nspmr.core.errors import ScenarioError
-from nspmr.viz.plots import COLORS, draw_scenario
-from nspmr.sim.result import Result
 from nspmr.scenarios.spec import Scenario
+from nspmr.sim.result import Result
+from nspmr.viz.plots import COLORS, draw_scenario
 
 EXTENSIONS = (".gif", ".mp4")
 MAX_BYTES = 10 * 1024 * 1024

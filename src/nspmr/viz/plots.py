@@ -16,7 +16,7 @@ from __future__ import annotations
 
 import math
 import os
-from typing import Sequence
+from collections.abc import Sequence
 
 import numpy as np
 from matplotlib.figure import Figure
@@ -26,8 +26,8 @@ from matplotlib.patches import Rectangle
 from nspmr.core import output
 from nspmr.core.cells import plain
 from nspmr.core.observation import Point
-from nspmr.sim.result import Result
 from nspmr.scenarios.spec import Scenario
+from nspmr.sim.result import Result
 
 COLORS = ["tab:blue", "tab:red", "tab:green", "tab:orange", "tab:purple", "tab:brown",
           "tab:pink", "tab:olive", "tab:cyan", "tab:gray"]
@@ -94,7 +94,7 @@ def draw_scenario(ax, scenario: Scenario, results: Sequence[Result] = ()) -> Non
                   cmap="Greys", vmin=0, vmax=1.6, interpolation="nearest", zorder=0)
     if scenario.robot.radius > 0:
         _draw_configuration_space(ax, scenario)
-    for i, poly in enumerate(scenario.obstacles):
+    for poly in scenario.obstacles:
         ax.add_patch(PolygonPatch(poly, closed=True, facecolor="0.75", edgecolor="0.3",
                                   linewidth=0.8, zorder=1))
     for i, m in enumerate(scenario.dynamic_obstacles):

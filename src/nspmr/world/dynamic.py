@@ -56,7 +56,7 @@ class MovingObstacle:
             lengths = [math.hypot(b[0] - a[0], b[1] - a[1]) for a, b in zip(loop, loop[1:])]
             object.__setattr__(self, "_loop", (loop, lengths, sum(lengths)))
 
-    def grown(self, radius: float) -> "MovingObstacle":
+    def grown(self, radius: float) -> MovingObstacle:
         """The same motion with the polygon grown by ``radius`` (the robot's configuration
         space); a bounce still turns where the original polygon meets the bounds."""
         from dataclasses import replace

@@ -20,8 +20,6 @@ import numpy as np
 from nspmr import kernels
 from nspmr.core.observation import Point
 
-
-
 _gk = kernels.Lazy("grid")     # nspmr.kernels.grid: numba is a slow import
 
 

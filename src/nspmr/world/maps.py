@@ -22,11 +22,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from nspmr.world.grid import GridMap
-from nspmr.core.observation import Point
 from nspmr.core import checks
 from nspmr.core.errors import ScenarioError
 from nspmr.core.limits import MAX_CELLS, MAX_COORDINATE, MAX_FILE_BYTES, MAX_YAML_BYTES, MIN_LENGTH  # noqa: F401
+from nspmr.core.observation import Point
+from nspmr.world.grid import GridMap
 from nspmr.world.images import _extent, read_image  # noqa: F401 (read_image is public here)
 
 MOVINGAI_FREE = set(".GS")
@@ -160,4 +160,4 @@ def load_image_map(path: str, resolution: float, origin: Point = (0.0, 0.0),
                    (float(origin[0]), float(origin[1])), os.path.basename(path))
 
 
-from nspmr.world.ros_map import UNKNOWN, load_ros_map  # noqa: E402  (re-exported: maps is the loaders' home)
+from nspmr.world.ros_map import UNKNOWN, load_ros_map  # noqa: E402, F401  (re-exported: maps is the loaders' home)

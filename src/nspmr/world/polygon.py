@@ -24,14 +24,13 @@ not on how many obstacles the world holds.
 from __future__ import annotations
 
 import math
-from typing import Protocol, Sequence
+from collections.abc import Sequence
+from typing import Protocol
 
 import numpy as np
 
 from nspmr import kernels
 from nspmr.core.observation import Point
-
-
 
 _k = kernels.Lazy("rays")     # nspmr.kernels.rays: numba is a slow import
 

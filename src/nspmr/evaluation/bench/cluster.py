@@ -21,7 +21,7 @@ import hashlib
 import os
 import threading
 import time
-from typing import Callable
+from collections.abc import Callable
 
 from nspmr.core.errors import DatabaseError
 

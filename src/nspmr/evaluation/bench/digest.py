@@ -15,7 +15,7 @@ from __future__ import annotations
 import ast
 import hashlib
 import importlib.util
-from functools import lru_cache
+from functools import cache
 
 from nspmr.planners.registry import PlannerConfig
 
@@ -61,7 +61,7 @@ def _source(name: str) -> str | None:
     return origin if origin and origin.endswith(".py") else None
 
 
-@lru_cache(maxsize=None)
+@cache
 def _class_digest(cls: type) -> str:
     """SHA-256 over the planner's modules: its class hierarchy's, and every module they
     import (found statically, so that the digest does not depend on what is loaded)."""

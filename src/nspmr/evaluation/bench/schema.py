@@ -15,8 +15,8 @@ from __future__ import annotations
 
 import os
 import sqlite3
+from collections.abc import Iterator
 from contextlib import contextmanager
-from typing import Iterator
 
 from nspmr._version import __version__
 from nspmr.core.errors import DatabaseError

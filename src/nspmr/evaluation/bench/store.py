@@ -25,7 +25,7 @@ import platform
 import socket
 import sqlite3
 import time
-from typing import Iterable, Sequence
+from collections.abc import Iterable, Sequence
 
 from nspmr._version import __version__
 from nspmr.core.errors import DatabaseError

@@ -18,7 +18,7 @@ from __future__ import annotations
 
 import hashlib
 import sys
-from typing import Callable, Iterator
+from collections.abc import Callable, Iterator
 
 from nspmr._version import __version__
 from nspmr.core.errors import DatabaseError

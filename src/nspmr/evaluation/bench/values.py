@@ -13,7 +13,8 @@ from __future__ import annotations
 import json
 import math
 import sqlite3
-from typing import Any, Callable
+from collections.abc import Callable
+from typing import Any
 
 from nspmr.core.errors import DatabaseError
 

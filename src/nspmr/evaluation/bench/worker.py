@@ -14,8 +14,8 @@ from __future__ import annotations
 import json
 import os
 import time
+from collections.abc import Sequence
 from functools import lru_cache
-from typing import Sequence
 
 from nspmr._version import __version__
 from nspmr.core.errors import InputError

@@ -71,10 +71,11 @@ import numpy as np
 
 from nspmr import kernels
 from nspmr.core.errors import PlannerError
-from nspmr.planners.options import option
 from nspmr.core.observation import Observation, Point, SensorConfig
-from ..lattice import DI, DJ
+from nspmr.planners.options import option
+
 from ..base import Planner
+from ..lattice import DI, DJ
 from .loops import AdaptiveStandoff, narrow_gap
 
 _NX = np.array(DI, dtype=float)
@@ -401,7 +402,7 @@ class BoundaryFollower:
     def point(self, node: tuple[int, int]) -> Point:
         return (self.anchor[0] + self.pitch * node[0], self.anchor[1] + self.pitch * node[1])
 
-    def copy(self, known: dict | None = None) -> "BoundaryFollower":
+    def copy(self, known: dict | None = None) -> BoundaryFollower:
         """An independent copy of the follower's state, its verdicts optionally replaced.
 
         A planner that looks ahead along the contour (VisBug) runs a copy

@@ -40,6 +40,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from nspmr.core.observation import Observation, Point
+
 from ..base import Action
 from .boundary import BoundaryFollowingPlanner, distance
 

@@ -75,8 +75,9 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from nspmr.planners.options import option
 from nspmr.core.observation import Observation, Point, SensorConfig
+from nspmr.planners.options import option
+
 from ..base import Action
 from .boundary import BoundaryFollowingPlanner, dense_ring, free_clearance, free_travel
 

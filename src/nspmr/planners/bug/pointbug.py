@@ -106,8 +106,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from nspmr.planners.options import option
 from nspmr.core.observation import Observation, Point, SensorConfig
+from nspmr.planners.options import option
+
 from ..base import Action, Planner
 from .loops import FLOOR_DIVISOR
 

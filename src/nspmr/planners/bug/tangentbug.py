@@ -146,14 +146,20 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from nspmr.planners.options import option
-from nspmr.core.observation import Observation, Point, SensorConfig
 from nspmr.core.errors import PlannerError
+from nspmr.core.observation import Observation, Point, SensorConfig
+from nspmr.planners.options import option
 
 from ..base import Action
+from .boundary import (
+    BoundaryFollower,
+    BoundaryFollowingPlanner,
+    distance,
+    free_clearance,
+    ring_kernels,
+    ring_trig,
+)
 from .loops import loop_problem
-from .boundary import (BoundaryFollower, BoundaryFollowingPlanner, distance, free_clearance,
-                       ring_kernels, ring_trig)
 
 _BIG = 1.0e6   # an aim point this far along a ray stands for "along this ray, no end"
 _TWO_PI = 2.0 * math.pi

@@ -100,12 +100,20 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from nspmr.planners.options import option
 from nspmr.core.observation import Observation, Point, SensorConfig
+from nspmr.planners.options import option
+
 from ..base import Action
 from ..lattice import DI, DJ
-from .boundary import (BoundaryFollower, dense_ring, distance, free_clearance, free_travel,
-                       ring_kernels, segment_intersection)
+from .boundary import (
+    BoundaryFollower,
+    dense_ring,
+    distance,
+    free_clearance,
+    free_travel,
+    ring_kernels,
+    segment_intersection,
+)
 from .bug2 import Bug2
 from .loops import narrow_gap
 

@@ -67,10 +67,11 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from nspmr.planners.options import option
 from nspmr.core.observation import Observation, Point, SensorConfig
-from ..lattice import ANGLES, DI, DJ  # direction k: offset (DI[k], DJ[k]) at k * 45 deg
+from nspmr.planners.options import option
+
 from ..base import Action, Planner
+from ..lattice import ANGLES, DI, DJ  # direction k: offset (DI[k], DJ[k]) at k * 45 deg
 
 _EPS = 1e-9
 _TWO_PI = 2.0 * math.pi
@@ -247,7 +248,7 @@ class NSPMR(Planner):
         self.counts["step_backs"] += 1
         return Action.move_to(self.point(back))
 
-    def _look_twice(self, obs: Observation) -> "Action | int":
+    def _look_twice(self, obs: Observation) -> Action | int:
         """Caution in a changing world: a wait, or the directions to avoid now."""
         ranges = obs.ranges
         if float(ranges.min()) >= self.caution:

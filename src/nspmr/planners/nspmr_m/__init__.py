@@ -252,7 +252,7 @@ ends: between two changes of knowledge the robot's cost to go falls with
 every move, flights are finite (one per lattice point), and there are
 finitely many edges and points to learn about in a bounded box.
 """
-from .memory import (AXIS, COST, DIAG, INF, LEN, Memory, edge_key, ij_of, node_of)
+from .memory import AXIS, COST, DIAG, INF, LEN, Memory, edge_key, ij_of, node_of
 from .planner import NSPMRM
 from .search import Search
 

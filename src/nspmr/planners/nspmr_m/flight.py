@@ -8,6 +8,7 @@ from __future__ import annotations
 import math
 
 from nspmr.core.observation import Observation, Point
+
 from ..base import Action
 from .memory import SQRT2, ij_of, node_of, octile
 

@@ -12,6 +12,7 @@ import math
 from ..lattice import ANGLES, AXIS, COST, DI, DIAG, DJ, SQRT2, octile, octile_cost  # noqa: F401
 from ..lattice import LENGTH as LEN
 from ..search.core import INF  # noqa: F401
+
 _TWO_PI = 2.0 * math.pi
 # The search counts in exact integers, micro lattice units, so that its keys tie exactly
 # where they should (float round-off in D* Lite's key comparisons loses repairs).

@@ -12,13 +12,13 @@ import numpy as np
 
 from nspmr.core.errors import OptionError, PlannerError
 from nspmr.core.observation import Observation, Point, SensorConfig
+
 from ..base import Action, Planner
 from ..options import option
-from .memory import (ANGLES, AXIS, DIAG, DN, INF, LEN, SQRT2, TOL, Memory, ij_of, node_of,
-                     octile)
-from .flight import Flight
-from .search import Search
 from ..search.twin import LatticeTwin, compiled, warm_up
+from .flight import Flight
+from .memory import ANGLES, AXIS, DIAG, DN, INF, LEN, SQRT2, TOL, Memory, ij_of, node_of, octile
+from .search import Search
 
 _TWO_PI = 2.0 * math.pi
 
@@ -266,7 +266,7 @@ class NSPMRM(Flight, Planner):
                 suspects[m] = True
                 self.counts["ray_suspects"] += 1
 
-    def look_twice(self, obs: Observation) -> "Action | int":
+    def look_twice(self, obs: Observation) -> Action | int:
         """Wait or detour among moving things: the directions to avoid now, or a wait.
 
         Once the memory has seen the world move, whenever something is nearer

@@ -28,7 +28,6 @@ from ..lattice import AXIS, COST, DI, DIAG, DJ, octile_cost
 from ..search.core import INF, IncrementalSearch
 from .memory import DN, OPEN_DIRS, Memory, ij_of, node_of
 
-
 _C2 = DIAG - 2 * AXIS
 
 

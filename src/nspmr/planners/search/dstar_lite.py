@@ -135,12 +135,13 @@ import numpy as np
 
 from nspmr.core.errors import OptionError, PlannerError
 from nspmr.core.limits import MAX_CELLS
-from nspmr.planners.options import option
 from nspmr.core.observation import Observation, Point, SensorConfig
+from nspmr.planners.options import option
+
+from ..base import Action, Planner
 from ..lattice import AXIS, COST, DI, DIAG, DJ, LENGTH, SQRT2, octile_cost
 from .core import INF, IncrementalSearch
 from .twin import GridTwin, compiled, warm_up
-from ..base import Action, Planner
 
 __all__ = ["DStarLite", "AXIS", "DIAG", "GOAL", "INF", "vertex", "ij"]
 

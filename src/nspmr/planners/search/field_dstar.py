@@ -104,10 +104,11 @@ from dataclasses import dataclass
 
 from nspmr.core.errors import PlannerError
 from nspmr.core.observation import Observation
+
+from ..base import Action
 from ..lattice import AXIS, DIAG
 from .core import INF
-from ..base import Action
-from .dstar_lite import DN, GOAL, OFF, W, DStarLite, ij, vertex
+from .dstar_lite import DN, GOAL, OFF, DStarLite, W, ij, vertex
 
 # the 8 pairs (axis direction, diagonal direction) of consecutive neighbours
 PAIRS = tuple((a, (a + d) % 8) for a in (0, 2, 4, 6) for d in (1, -1))

@@ -51,8 +51,12 @@ def warm_up() -> None:
         return
     _warm = True
     from types import SimpleNamespace
-    vertex = lambda i, j: i * 1000 + j                        
-    ij = lambda s: divmod(s, 1000)                            
+    def vertex(i, j):
+        return i * 1000 + j
+
+    def ij(s):
+        return divmod(s, 1000)
+
     for field in (False, True):
         t = GridTwin(field, (0, 0, 2, 0), {vertex(2, 0): 1_000_000}, (2.0, 0.0), 0.45e6,
                      (0, 0), ij, vertex)
@@ -284,7 +288,9 @@ class LatticeTwin:
     def change(self, edges, links, suspects: dict, freed=()) -> None:
         if not (edges or links or suspects or freed):
             return
-        arr = lambda xs: np.fromiter(xs, dtype=np.int64, count=len(xs)) 
+        def arr(xs):
+            return np.fromiter(xs, dtype=np.int64, count=len(xs))
+
         self.hp = _kl().lattice_change(
             self.sc, self.cel, self.gra, self.gc, self.fp, self.hp, arr(edges), arr(links),
             arr(list(suspects)), np.fromiter(suspects.values(), dtype=np.bool_,
