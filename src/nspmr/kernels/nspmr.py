@@ -181,7 +181,9 @@ def act(ranges, goal_range, px, py, gx, gy, sensor_range, lens, angles, state, u
         n = state[3]
         if n == trail.shape[0]:
             bigger = np.empty((2 * n, 2), dtype=np.int64)
-            bigger[:n] = trail
+            for r in range(n):                         # a loop, not bigger[:n] = trail: the
+                bigger[r, 0] = trail[r, 0]             # slice's shape check alone costs ~3 s
+                bigger[r, 1] = trail[r, 1]             # of compilation (its error message)
             trail = bigger
         trail[n, 0] = i
         trail[n, 1] = j

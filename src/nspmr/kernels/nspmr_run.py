@@ -30,7 +30,8 @@ def _grow(a, n):
     if n < a.shape[0]:
         return a
     b = np.empty(2 * a.shape[0])
-    b[:n] = a[:n]
+    for k in range(n):              # a loop, not b[:n] = a[:n]: see kernels.nspmr.act
+        b[k] = a[k]
     return b
 
 
