@@ -13,7 +13,7 @@ from nspmr.core import checks
 from nspmr.core.errors import InputError, OptionError
 from nspmr.core.limits import MAX_COORDINATE, MAX_STEPS, MAX_TIMEOUT
 from nspmr.core.observation import Point
-from nspmr.planners import PLANNERS, Planner, PlannerConfig, make_planner
+from nspmr.planners import PLANNERS, Planner, PlannerConfig
 from nspmr.scenarios.catalogue import BUILTIN
 from nspmr.scenarios.spec import (
     Robot,
@@ -260,7 +260,8 @@ def default_max_steps(scenario: Scenario) -> int:
     return int(min(MAX_STEPS_CAP, math.ceil(MOVES_PER_LATTICE_POINT * points) + 10_000))
 
 
-def simulate(scenario: Scenario | str | os.PathLike, planner: str | Planner = "nspmr",
+def simulate(scenario: Scenario | str | os.PathLike,
+             planner: str | PlannerConfig | Planner = "nspmr",
              sensor_range: float | None = None, step: float | None = None,
              max_steps: int | None = None, noise: Noise | None = None,
              goal_tolerance: float | None = None, timeout: float | None = None,
@@ -318,18 +319,52 @@ def simulate(scenario: Scenario | str | os.PathLike, planner: str | Planner = "n
     smoothness) are measured apart, by
     :func:`nspmr.evaluation.metrics.path_metrics`.
     """
+    scen, setup, made = prepare_run(_scenario_arg(scenario), planner, sensor_range=sensor_range,
+                                    step=step, max_steps=max_steps, noise=noise,
+                                    goal_tolerance=goal_tolerance, timeout=timeout,
+                                    radius=radius, **options)
+    return run_prepared(setup, made, scen)
+
+
+def _scenario_arg(scenario: Scenario | str | os.PathLike) -> Scenario:
+    """``simulate``'s scenario, checked: a Scenario built by hand (NaN, speed 0, ...), or a
+    name or path loaded as :func:`load_scenario` reads it."""
     if isinstance(scenario, Scenario):
         from nspmr.scenarios.validate import check_built
 
-        check_built(scenario, "simulate")      # a Scenario built by hand: NaN, speed 0, ...
-        scen = scenario
-    elif isinstance(scenario, (str, os.PathLike)):
-        scen = load_scenario(scenario)
-    else:
-        raise InputError("simulate", "scenario", "expected a Scenario, a built-in name or a "
-                         f"path, got {type(scenario).__name__} {scenario!r:.60}")
-    if step is not None:
-        step = _positive_arg(step, "simulate", "step")
+        check_built(scenario, "simulate")
+        return scenario
+    if isinstance(scenario, (str, os.PathLike)):
+        return load_scenario(scenario)
+    raise InputError("simulate", "scenario", "expected a Scenario, a built-in name or a "
+                     f"path, got {type(scenario).__name__} {scenario!r:.60}")
+
+
+def prepare_run(scen: Scenario, planner: str | PlannerConfig | Planner = "nspmr", *,
+                sensor_range: float | None = None, step: float | None = None,
+                max_steps: int | None = None, noise: Noise | None = None,
+                goal_tolerance: float | None = None, timeout: float | None = None,
+                radius: float | None = None,
+                **options) -> tuple[Scenario, Run, Planner]:
+    """A checked scenario made ready to run: :func:`simulate` without the run.
+
+    The arguments are :func:`simulate`'s and checked as there, except the scenario,
+    which must come checked already (from :func:`load_scenario`, or as the bench
+    worker loads a task's world once): it is neither loaded nor validated again.
+
+    Returns
+    -------
+    (Scenario, Run, Planner)
+        The scenario with the overrides applied, the simulator's set-up (its world
+        from :meth:`Scenario.world`, built once per geometry by
+        :func:`nspmr.world.cache.world_for`) and the configured planner.
+
+    Raises
+    ------
+    InputError
+        As :func:`simulate`.
+    """
+    step = None if step is None else _positive_arg(step, "simulate", "step")
     if sensor_range is not None:
         sensor_range = _positive_arg(sensor_range, "simulate", "sensor_range")
     if max_steps is not None:
@@ -347,26 +382,18 @@ def simulate(scenario: Scenario | str | os.PathLike, planner: str | Planner = "n
     if radius is not None:
         radius = _nonnegative_arg(radius, "simulate", "radius")
     scen = scen.with_overrides(step=step, sensor_range=sensor_range, radius=radius)
-    if isinstance(planner, PlannerConfig) or (isinstance(planner, str) and ":" in planner):
-        config = planner if isinstance(planner, PlannerConfig) else PlannerConfig.parse(planner)
-        planner = _make(config.name, scen, {**options, **dict(config.options)})
-    elif isinstance(planner, str):
-        planner = _make(planner, scen, options)
-    elif isinstance(planner, Planner):
-        if options:
-            raise InputError("simulate", ", ".join(sorted(options)), "planner options go to "
-                             "the planner's constructor when the planner is an instance")
-        _follow_scenario(planner, scen)
-    else:
-        raise InputError("simulate", "planner", "expected a planner name (" + ", ".join(PLANNERS)
-                         + f"), a PlannerConfig or a Planner instance, got "
-                         f"{type(planner).__name__} {planner!r:.60}")
-    if max_steps is None:
-        max_steps = default_max_steps(scen)
+    made = _planner_for(planner, scen, options)
     setup = Run(world=scen.world(), start=scen.start, goal=scen.goal, step=scen.robot.step,
-                speed=scen.robot.speed, max_steps=int(max_steps), scenario=scen.name,
-                noise=scen.noise if noise is None else noise, goal_tolerance=goal_tolerance,
-                timeout=timeout)
+                speed=scen.robot.speed,
+                max_steps=default_max_steps(scen) if max_steps is None else int(max_steps),
+                scenario=scen.name, noise=scen.noise if noise is None else noise,
+                goal_tolerance=goal_tolerance, timeout=timeout)
+    return scen, setup, made
+
+
+def run_prepared(setup: Run, planner: Planner, scen: Scenario) -> Result:
+    """Run a set-up of :func:`prepare_run` (:func:`nspmr.sim.simulator.run`), logging the
+    run and its outcome."""
     log.debug("simulate %s on %s: step %g m, sensor %g m, max_steps %d", planner.name,
               scen.name, scen.robot.step, scen.sensor_range, setup.max_steps)
     result = run(setup, planner)
@@ -376,29 +403,46 @@ def simulate(scenario: Scenario | str | os.PathLike, planner: str | Planner = "n
     return result
 
 
+def _planner_for(planner: str | PlannerConfig | Planner, scen: Scenario,
+                 options: dict) -> Planner:
+    """``simulate``'s planner: a name, a configuration (its options win over ``options``)
+    or an instance, configured from the scenario."""
+    if isinstance(planner, PlannerConfig) or (isinstance(planner, str) and ":" in planner):
+        config = planner if isinstance(planner, PlannerConfig) else PlannerConfig.parse(planner)
+        return _make(config.name, scen, {**options, **dict(config.options)})
+    if isinstance(planner, str):
+        return _make(planner, scen, options)
+    if isinstance(planner, Planner):
+        if options:
+            raise InputError("simulate", ", ".join(sorted(options)), "planner options go to "
+                             "the planner's constructor when the planner is an instance")
+        _follow_scenario(planner, scen)
+        return planner
+    raise InputError("simulate", "planner", "expected a planner name (" + ", ".join(PLANNERS)
+                     + f"), a PlannerConfig or a Planner instance, got "
+                     f"{type(planner).__name__} {planner!r:.60}")
+
+
 def _make(name: str, scen: Scenario, options: dict) -> Planner:
-    """A registered planner configured from the scenario; bad names and options raise."""
+    """A registered planner configured from the scenario (its step, sensor range and rays,
+    under the options); :meth:`PlannerConfig.build` checks the options and builds it."""
     cls = PLANNERS.get(name)
     if cls is None:
         raise InputError("simulate", "planner", f"unknown planner {name!r} (known: "
                          + ", ".join(PLANNERS) + ")")
-    known = [f.name for f in dataclasses.fields(cls) if f.init]
+    known = [f.name for f in dataclasses.fields(cls) if f.init and f.name not in _OWN]
     for key in options:
-        if key not in known or key in ("step", "sensor_range"):
-            hint = (" (use simulate's own step=/sensor_range= arguments)"
-                    if key in ("step", "sensor_range") else "")
+        if key not in known:
+            hint = " (use simulate's own step=/sensor_range= arguments)" if key in _OWN else ""
             raise OptionError("simulate", key, f"{name} has no such option{hint} (its options: "
-                              + ", ".join(k for k in known if k not in ("step", "sensor_range"))
-                              + ")")
-    options = dict(options)
-    rays = options.pop("rays", scen.sensor_rays)
-    try:
-        return make_planner(name, step=scen.robot.step, sensor_range=scen.sensor_range,
-                            rays=rays, **options)
-    except (TypeError, ValueError) as e:
-        if isinstance(e, InputError):
-            raise
-        raise OptionError("simulate", name, str(e)) from None
+                              + ", ".join(known) + ")")
+    settings = {"step": scen.robot.step, "sensor_range": scen.sensor_range,
+                "rays": scen.sensor_rays, **options}
+    return PlannerConfig(name).build(**settings)
+
+
+#: the planner fields that are simulate's own arguments, never options
+_OWN = ("step", "sensor_range")
 
 
 #: the planner fields a scenario decides, and where the scenario keeps each
