@@ -8,6 +8,7 @@ import math
 import numbers
 import os
 from dataclasses import replace
+from typing import Any
 
 from nspmr.core import checks
 from nspmr.core.errors import InputError, OptionError
@@ -27,6 +28,7 @@ from nspmr.sim.noise import Noise
 from nspmr.sim.result import Result
 from nspmr.sim.simulator import Run, run
 from nspmr.world import maps
+from nspmr.world.grid import GridMap
 
 #: NSPMR's depth-first search uses each (lattice point, direction) pair at most
 #: once forward and once back, so 16 moves per lattice point bound it in a
@@ -172,38 +174,7 @@ def load_map_scenario(path: str, *, start: Point | None = None, goal: Point | No
     spec: dict = {"file": path}
     if ext == ".map":
         grid = maps.load_movingai_map(path)
-        if scen is not None:
-            if start is not None or goal is not None:
-                raise ScenarioError(path, "--start", "give either --scen/--row or --start/--goal")
-            rows = maps.load_movingai_scen(scen, grid)
-            if row is None:
-                raise ScenarioError(scen, "--row", "which row of the .scen file? (0-based)")
-            if not 0 <= row < len(rows):
-                raise ScenarioError(scen, "--row", f"{row} is out of range: the file has "
-                                    f"{len(rows)} rows (0 to {len(rows) - 1})")
-            r = rows[row]
-            start, goal = r.start, r.goal
-            name = f"{os.path.basename(path)}#{row}"
-        else:
-            if row is not None:
-                raise ScenarioError(path, "--row", "--row goes with --scen")
-            name = os.path.basename(path)
-        if start is None or goal is None:
-            raise ScenarioError(path, "--start", "a .map needs --start X,Y and --goal X,Y "
-                                "(MovingAI cells), or --scen FILE --row K")
-        cells = {}
-        for key, c in (("start", start), ("goal", goal)):
-            x, y = check_point(c, path, f"--{key}")      # finite, within the coordinate limit
-            if x != int(x) or y != int(y):
-                raise ScenarioError(path, f"--{key}", f"MovingAI cells are whole numbers, got {c}")
-            rows_, cols_ = grid.shape
-            if not (0 <= x < cols_ and 0 <= y < rows_):
-                raise ScenarioError(path, f"--{key}", f"cell ({x:g}, {y:g}) is outside the "
-                                    f"{cols_}x{rows_} map")
-            if grid.blocked[rows_ - 1 - int(y), int(x)]:
-                raise ScenarioError(path, f"--{key}", f"cell ({x:g}, {y:g}) is blocked")
-            cells[key] = maps.movingai_centre(grid, int(x), int(y))
-        start, goal = cells["start"], cells["goal"]
+        start, goal, name = _movingai_placement(path, grid, start, goal, scen, row)
     elif ext in (".png", ".pgm"):
         if resolution is None:
             raise ScenarioError(path, "--resolution", "an image map needs a resolution (m/pixel)")
@@ -218,7 +189,7 @@ def load_map_scenario(path: str, *, start: Point | None = None, goal: Point | No
     if unknown is not None and ext in (".map", ".png", ".pgm"):
         raise ScenarioError(path, "--unknown", "unknown cells are a ROS map's (a map_server "
                             ".yaml); this map has none")
-    if ext != ".map" and (start is None or goal is None):
+    if start is None or goal is None:       # a .map's are set (or refused) by now
         raise ScenarioError(path, "--start", "a map needs --start X,Y and --goal X,Y (metres)")
     res = grid.resolution
     ros = ext not in (".map", ".png", ".pgm")
@@ -235,6 +206,43 @@ def load_map_scenario(path: str, *, start: Point | None = None, goal: Point | No
         raise ScenarioError(path, f"--{e.key}" if e.key in ("start", "goal") else e.key,
                             e.problem) from None
     return s
+
+
+def _movingai_placement(path: str, grid: GridMap, start: Point | None, goal: Point | None,
+                        scen: str | None, row: int | None) -> tuple[Point, Point, str]:
+    """A MovingAI map's start and goal (metres, at the cells' centres) and the scenario's
+    name: from ``--scen``/``--row``, or from the ``start`` and ``goal`` cells."""
+    if scen is not None:
+        if start is not None or goal is not None:
+            raise ScenarioError(path, "--start", "give either --scen/--row or --start/--goal")
+        rows = maps.load_movingai_scen(scen, grid)
+        if row is None:
+            raise ScenarioError(scen, "--row", "which row of the .scen file? (0-based)")
+        if not 0 <= row < len(rows):
+            raise ScenarioError(scen, "--row", f"{row} is out of range: the file has "
+                                f"{len(rows)} rows (0 to {len(rows) - 1})")
+        start, goal = rows[row].start, rows[row].goal
+        name = f"{os.path.basename(path)}#{row}"
+    else:
+        if row is not None:
+            raise ScenarioError(path, "--row", "--row goes with --scen")
+        name = os.path.basename(path)
+    if start is None or goal is None:
+        raise ScenarioError(path, "--start", "a .map needs --start X,Y and --goal X,Y "
+                            "(MovingAI cells), or --scen FILE --row K")
+    cells = {}
+    for key, c in (("start", start), ("goal", goal)):
+        x, y = check_point(c, path, f"--{key}")      # finite, within the coordinate limit
+        if x != int(x) or y != int(y):
+            raise ScenarioError(path, f"--{key}", f"MovingAI cells are whole numbers, got {c}")
+        rows_, cols_ = grid.shape
+        if not (0 <= x < cols_ and 0 <= y < rows_):
+            raise ScenarioError(path, f"--{key}", f"cell ({x:g}, {y:g}) is outside the "
+                                f"{cols_}x{rows_} map")
+        if grid.blocked[rows_ - 1 - int(y), int(x)]:
+            raise ScenarioError(path, f"--{key}", f"cell ({x:g}, {y:g}) is blocked")
+        cells[key] = maps.movingai_centre(grid, int(x), int(y))
+    return cells["start"], cells["goal"], name
 
 
 def default_max_steps(scenario: Scenario) -> int:
@@ -456,7 +464,7 @@ def _follow_scenario(planner: Planner, scen: Scenario) -> None:
     wanted = {"step": scen.robot.step, "sensor_range": scen.sensor_range,
               "rays": scen.sensor_rays}
     defaults = {f.name: f.default for f in dataclasses.fields(planner) if f.init}
-    changes = {}
+    changes: dict[str, Any] = {}
     for key, where in _SCENARIO_FIELDS:
         want = wanted[key]
         if key not in defaults or want is None:

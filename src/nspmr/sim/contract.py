@@ -78,18 +78,22 @@ def read_flag(v: Any) -> bool | None:
     return None
 
 
-def _event_problem(e: Any) -> str | None:
+def _read_event(e: Any) -> tuple[Event | None, str | None]:
+    """A planner's event as a clean Event (its position read once), or what is wrong with it."""
     if not isinstance(e, Event):
-        return f"is a {type(e).__name__} {echo(e)}, not an nspmr Event"
+        return None, f"is a {type(e).__name__} {echo(e)}, not an nspmr Event"
     if not isinstance(e.kind, str):
-        return f"has a kind {echo(e.kind)} that is not text"
-    if read_target(e.position) is None:
-        return f"has a position {echo(e.position)} that is not two finite numbers"
+        return None, f"has a kind {echo(e.kind)} that is not text"
+    position = read_target(e.position)
+    if position is None:
+        return None, f"has a position {echo(e.position)} that is not two finite numbers"
     if not isinstance(e.step, numbers.Integral) or isinstance(e.step, bool):
-        return f"has a step {echo(e.step)} that is not a whole number"
+        return None, f"has a step {echo(e.step)} that is not a whole number"
     if not isinstance(e.note, str):
-        return f"has a note {echo(e.note)} that is not text"
-    return None
+        return None, f"has a note {echo(e.note)} that is not text"
+    if type(e.position) is tuple and e.position == position:
+        return e, None
+    return Event(e.kind, position, int(e.step), e.note), None
 
 
 def read_events(events: Any) -> tuple[list[Event], str | None]:
@@ -102,12 +106,10 @@ def read_events(events: Any) -> tuple[list[Event], str | None]:
         return [], f"the planner marked {len(events):,} events, above the limit of {MAX_EVENTS:,}"
     out = []
     for i, e in enumerate(events):
-        bad = _event_problem(e)
-        if bad is not None:
+        event, bad = _read_event(e)
+        if event is None:
             return [], f"the planner's events[{i}] {bad}"
-        x, y = read_target(e.position)
-        out.append(e if type(e.position) is tuple and e.position == (x, y) else
-                   Event(e.kind, (x, y), int(e.step), e.note))
+        out.append(event)
     return out, None
 
 

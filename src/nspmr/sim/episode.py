@@ -116,7 +116,7 @@ class Episode:
         self.steps += 1
         self.trajectory.append(pos)
         self.times.append(t_end)
-        if self.drift:
+        if self.believed is not None:           # kept under drift only
             self.believed.append(self.belief)
         return True
 
@@ -127,7 +127,7 @@ class Episode:
         the commanded one, and the believed position becomes ``target``.
         """
         pos = self.position
-        if self.drift:
+        if self.drift and self.noise is not None:
             dx, dy = self.noise.move(target[0] - self.belief[0], target[1] - self.belief[1])
             true_target = (pos[0] + dx, pos[1] + dy)
         else:
@@ -143,7 +143,7 @@ class Episode:
         self.trajectory.append(true_target)
         self.times.append(t_end)
         self.belief = target                    # without drift, the true position
-        if self.drift:
+        if self.believed is not None:
             self.believed.append(target)
         self.steps += 1
         return True

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from typing import Any
 
 from nspmr._version import __version__
 from nspmr.core.actions import Event
@@ -142,7 +143,7 @@ class Result:
             Every field; infinite numbers as None, options that JSON cannot hold
             as their ``repr``.
         """
-        d = {
+        d: dict[str, Any] = {
             "scenario": self.scenario,
             "planner": self.planner,
             "status": self.status.value,

@@ -230,7 +230,7 @@ def _apply(ep: Episode, action) -> None:
         ep.stop(Status.UNREACHABLE, _text(action.reason))
     elif action.gave_up:
         ep.stop(Status.GAVE_UP, _text(action.reason))
-    elif (wait := read_wait(action.wait)) != 0:
+    elif (wait := read_wait(action.wait)) is not None and wait != 0:   # None: refused above
         ep.wait(wait)
     else:
         target = read_target(action.target)
@@ -270,6 +270,7 @@ def _events(planner) -> tuple[list[Event], str | None]:
 def _result(setup: Run, planner, ep: Episode, planning: float, sensor_cfg,
             planner_events: list) -> Result:
     status, message = ep.status, ep.message
+    assert status is not None, "the loop ends an episode only with a status"
     stats: dict = {}
     if hasattr(planner, "stats"):
         stats, fault = _consult(planner.stats)

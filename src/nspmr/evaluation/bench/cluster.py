@@ -22,6 +22,7 @@ import os
 import threading
 import time
 from collections.abc import Callable
+from typing import Any
 
 from nspmr.core.errors import DatabaseError
 
@@ -63,7 +64,7 @@ class DaskCluster:
                 raise DatabaseError(address, "--dask", f"cannot reach the scheduler: {e}") \
                     from None
         self.shipped: dict[str, object] = {}
-        self.futures: dict[object, tuple[int, float | None]] = {}
+        self.futures: dict[Any, tuple[int, float | None]] = {}     # dask Futures
         self.deadlines: dict[object, float] = {}
         self.calls: dict[object, tuple[Callable, tuple]] = {}
         self.suspects: list[tuple[int, Callable, tuple, float | None]] = []

@@ -36,7 +36,7 @@ def _imports(path: str, package: str) -> set[str]:
     absolute names; ``from X import Y`` gives X and X.Y (Y may be a module)."""
     with open(path, "rb") as f:
         tree = ast.parse(f.read(), path)
-    out = set()
+    out: set[str] = set()
     for node in ast.walk(tree):
         if isinstance(node, ast.Import):
             out.update(a.name for a in node.names)

@@ -239,6 +239,8 @@ class LocalProcesses:
 
     def _collect(self, slot: _Slot, ready: set) -> Done | None:
         ticket = slot.ticket
+        if ticket is None:                            # an idle slot: nothing to collect
+            return None
         if slot.conn in ready:
             try:
                 got, ok, value = slot.conn.recv()

@@ -117,14 +117,14 @@ def _scenario(kind: str, source: str, scen: str | None, row: int, seed: int,
     import dataclasses
     import os
 
-    from nspmr.api import load_scenario
+    from nspmr.api import load_map_scenario, load_scenario
     from nspmr.scenarios.generate import SUITES
 
     if kind == "movingai" and cells is not None:
-        built = load_scenario(source, start=cells[0], goal=cells[1])
+        built = load_map_scenario(source, start=cells[0], goal=cells[1])
         return dataclasses.replace(built, name=f"{os.path.basename(source)}#{row}")
     if kind == "movingai":
-        return load_scenario(source, scen=scen, row=row)
+        return load_map_scenario(source, scen=scen, row=row)
     if kind == "suite":
         return SUITES[source](seed * 100_003 + row)
     return load_scenario(source)

@@ -131,8 +131,8 @@ def make_tasks(cases: Iterable[Case], configs: Sequence[PlannerConfig | str | tu
         More than :data:`MAX_TASKS` runs (refused before any is made).
     """
     cases = list(cases)
-    configs = [_as_config(c) for c in configs]
-    per_case = len(configs) * len(sensor_ranges) * len(radii) * sum(seeds if n else 1
+    built = [_as_config(c) for c in configs]
+    per_case = len(built) * len(sensor_ranges) * len(radii) * sum(seeds if n else 1
                                                                     for n in noises)
     if len(cases) * per_case > MAX_TASKS:
         raise InputError("bench", None, f"{len(cases):,} worlds x {per_case:,} settings is "
@@ -143,7 +143,7 @@ def make_tasks(cases: Iterable[Case], configs: Sequence[PlannerConfig | str | tu
             noise_texts.append("{}" if not n else json.dumps(
                 {**n, "seed": int(n.get("seed", 0)) + k}, sort_keys=True))
     return [Task(w, config, d, max_steps, noise, timeout, rad, trajectories)
-            for w in cases for config in configs for d in sensor_ranges
+            for w in cases for config in built for d in sensor_ranges
             for noise in noise_texts for rad in radii]
 
 

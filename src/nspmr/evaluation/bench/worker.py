@@ -1,12 +1,14 @@
 """The worker's side of a sweep: one task in, one row out.
 
-A worker rebuilds the task's world (cached per world), computes the reference
-optimum once per world and robot radius (cached for the worker's life; within the
-optimum's time budget, or the run's ``--timeout`` if smaller: beyond it the optimum is
-stored as not computed, with why), runs the
-planner and returns the row to store.  A task whose set-up is bad input (a world
-that cannot be rebuilt, a noise setting refused) comes back as a row with status
-``error`` and the message, so that a sweep goes on.
+:func:`ready` makes a task ready once: its scenario loaded and checked once per world and
+robot radius, its planner configured, its noise parsed, the simulator's set-up made with
+the world from :func:`nspmr.world.cache.world_for`, and the reference optimum computed
+once per world, radius and budget (cached for the worker's life; within the optimum's
+time budget, or the run's ``--timeout`` if smaller: beyond it the optimum is stored as
+not computed, with why).  :func:`run_ready` hands those objects to the simulator and
+makes the row.  A task whose set-up is bad input (a world that cannot be rebuilt, a
+noise setting refused) comes back as a row with status ``error`` and the message, so
+that a sweep goes on.
 """
 
 from __future__ import annotations
@@ -15,28 +17,96 @@ import json
 import os
 import time
 from collections.abc import Sequence
+from dataclasses import dataclass
 from functools import lru_cache
+from typing import TYPE_CHECKING
 
 from nspmr._version import __version__
+from nspmr.api import prepare_run, run_prepared
 from nspmr.core.errors import InputError
 from nspmr.core.limits import OPTIMUM_BUDGET_S
+from nspmr.evaluation import metrics, trajectories
+from nspmr.planners.base import Planner
+from nspmr.scenarios.spec import Scenario
+from nspmr.sim.noise import parse_noise
+from nspmr.sim.simulator import Run
 
+from .digest import planner_digest
 from .records import ERROR, Task, _scenario, version_of
 
-#: how many worlds' optima a worker keeps (a world's optimum is the costly part of a run)
+if TYPE_CHECKING:     # shapely, which the optimum imports, is loaded by the first run
+    from nspmr.evaluation.optimum import ShortestPath
+
+#: how many worlds (with their optima) a worker keeps: a world's optimum is the costly part
+#: of a run
 OPTIMUM_CACHE = 256
 
 
+@dataclass(frozen=True)
+class Ready:
+    """A task made ready in its worker: each part built once, handed to the simulator.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The task's world, checked, with its radius and sensor range (the path metrics
+        measure the run in it).
+    setup : Run
+        The simulator's set-up: the world the robot's centre moves in, start, goal, bounds.
+    planner : Planner
+        Configured from the task's configuration and the scenario.
+    optimum : ShortestPath
+        The reference optimum of the world (cached per world).
+    octile : float or None
+        The .scen file's octile length (a point robot's only).
+    """
+
+    scenario: Scenario
+    setup: Run
+    planner: Planner
+    optimum: ShortestPath
+    octile: float | None
+
+
 @lru_cache(maxsize=OPTIMUM_CACHE)
-def _optimum(kind: str, source: str, scen: str | None, row: int, seed: int,
-             cells: tuple | None, radius: float | None, budget: float):
-    """The reference optimum of a world, once per world, radius and budget in a worker."""
+def _world(kind: str, source: str, scen: str | None, row: int, seed: int, cells: tuple | None,
+           radius: float | None, budget: float) -> tuple[Scenario, ShortestPath]:
+    """A task's world, once per world, robot radius and budget in a worker: its scenario
+    (loaded and checked once, with the radius) and its reference optimum."""
     from nspmr.evaluation.optimum import shortest_path
 
     s = _scenario(kind, source, scen, row, seed, cells)
     if radius is not None:
         s = s.with_overrides(radius=radius)
-    return shortest_path(s, budget)
+    return s, shortest_path(s, budget)
+
+
+def ready(task: Task, paths: dict[str, str]) -> Ready:
+    """The task made ready to run: scenario, set-up, planner and optimum, each built once.
+
+    Parameters
+    ----------
+    task
+        The run to make.
+    paths
+        Maps a file of the task to a local copy of it (a Dask worker's).
+
+    Raises
+    ------
+    InputError
+        A set-up that is bad input: a world that cannot be rebuilt, a setting refused.
+    """
+    w = task.case
+    budget = OPTIMUM_BUDGET_S if task.timeout is None else min(task.timeout, OPTIMUM_BUDGET_S)
+    scen, optimum = _world(w.kind, paths.get(w.source, w.source),
+                           paths.get(w.scen, w.scen) if w.scen else None, w.row, w.seed,
+                           w.cells, task.radius, budget)
+    noise = None if task.noise == "{}" else parse_noise(json.loads(task.noise), "bench")
+    scen, setup, planner = prepare_run(scen, task.config, sensor_range=task.sensor_range,
+                                       max_steps=task.max_steps, noise=noise,
+                                       timeout=task.timeout)
+    octile = None if task.radius is not None and scen.robot.radius > 0 else w.optimal
+    return Ready(scen, setup, planner, optimum, octile)
 
 
 def _materialize(files: Sequence[tuple[str, str, bytes]]) -> dict[str, str]:
@@ -66,8 +136,6 @@ def run_shipped_task(task: Task, files: Sequence[tuple[str, str, bytes]]) -> dic
 def failed_row(task: Task, status: str, message: str, wall_time_s: float | None = None) -> dict:
     """The row of a task that produced no run of its own (bad set-up, a dead or stopped
     worker): its key, world and versions, the ``status`` and why."""
-    from .digest import planner_digest
-
     w = task.case
     return {"task_key": task.key, "map": w.map, "row": w.row, "source": w.source,
             "seed": w.seed, "reachable": None, "status": status, "path_length": None,
@@ -97,47 +165,29 @@ def run_task(task: Task, paths: dict[str, str] | None = None) -> dict:
     """
     t0 = time.perf_counter()
     try:
-        return _run(task, paths or {}, t0)
+        made = ready(task, paths or {})
+        return run_ready(task, made, t0)
     except InputError as e:
         return failed_row(task, ERROR, f"bad set-up: {e}", time.perf_counter() - t0)
 
 
-def _run(task: Task, paths: dict[str, str], t0: float) -> dict:
-    from nspmr.api import simulate
-    from nspmr.evaluation import metrics as _metrics
-    from nspmr.evaluation import trajectories as _traj
-    from nspmr.sim.noise import parse_noise
-
-    from .digest import planner_digest
-
-    w = task.case
-    source = paths.get(w.source, w.source)
-    scen_path = paths.get(w.scen, w.scen) if w.scen else None
-    scen = _scenario(w.kind, source, scen_path, w.row, w.seed, w.cells)
-    octile = w.optimal
-    if task.radius is not None:
-        scen = scen.with_overrides(radius=task.radius)
-        if scen.robot.radius > 0:
-            octile = None        # the .scen's length is a point robot's
-    budget = OPTIMUM_BUDGET_S if task.timeout is None else min(task.timeout, OPTIMUM_BUDGET_S)
-    opt = _optimum(w.kind, source, scen_path, w.row, w.seed, w.cells, task.radius, budget)
-    noise = None
-    if task.noise != "{}":
-        noise = parse_noise(json.loads(task.noise), "bench")
-    r = simulate(scen, task.config, sensor_range=task.sensor_range, max_steps=task.max_steps,
-                 noise=noise, timeout=task.timeout)
+def run_ready(task: Task, made: Ready, t0: float) -> dict:
+    """Run a ready task and return its row (``t0``: when the task began, for its wall time)."""
+    r = run_prepared(made.setup, made.planner, made.scenario)
+    opt, w = made.optimum, task.case
     return {
         "task_key": task.key, "map": w.map, "row": w.row, "source": w.source,
         "seed": w.seed, "reachable": int(opt.reachable) if opt.computed else None,
         "optimal_length": opt.length if opt.reachable else None, "noise": task.noise,
-        "octile_length": octile, "optimum_note": None if opt.computed else opt.reason,
+        "octile_length": made.octile, "optimum_note": None if opt.computed else opt.reason,
         "nspmr_version": __version__, "planner_version": version_of(task.config),
         "planner_digest": planner_digest(task.config),
         "status": r.status.value, "path_length": r.path_length, "steps": r.steps,
         "planning_time_s": r.planning_time_s, "travel_time_s": r.travel_time_s,
         "sensor_rays": r.sensor.rays, "sensor_range": r.sensor.range, "step": r.step,
         "wall_time_s": time.perf_counter() - t0, "message": r.message,
-        "radius": task.radius if task.radius is not None else (scen.robot.radius or None),
-        **_metrics.path_metrics(scen, r).row(),
-        **({"_trajectory": _traj.record(r, task.world_record)} if task.trajectories else {}),
+        "radius": task.radius if task.radius is not None else (made.scenario.robot.radius or None),
+        **metrics.path_metrics(made.scenario, r).row(),
+        **({"_trajectory": trajectories.record(r, task.world_record)} if task.trajectories
+           else {}),
     }
