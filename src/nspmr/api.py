@@ -391,11 +391,11 @@ def prepare_run(scen: Scenario, planner: str | PlannerConfig | Planner = "nspmr"
         radius = _nonnegative_arg(radius, "simulate", "radius")
     scen = scen.with_overrides(step=step, sensor_range=sensor_range, radius=radius)
     made = _planner_for(planner, scen, options)
+    bound = default_max_steps(scen) if max_steps is None else int(max_steps)
     setup = Run(world=scen.world(), start=scen.start, goal=scen.goal, step=scen.robot.step,
-                speed=scen.robot.speed,
-                max_steps=default_max_steps(scen) if max_steps is None else int(max_steps),
-                scenario=scen.name, noise=scen.noise if noise is None else noise,
-                goal_tolerance=goal_tolerance, timeout=timeout)
+                speed=scen.robot.speed, max_steps=bound, scenario=scen.name,
+                noise=scen.noise if noise is None else noise, goal_tolerance=goal_tolerance,
+                timeout=timeout)
     return scen, setup, made
 
 

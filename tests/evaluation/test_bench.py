@@ -484,3 +484,56 @@ def test_shipped_files_are_written_once_per_digest(tmp_path, monkeypatch):
     os.utime(got["/far/s.scen"], (0, 0))
     assert b.worker._materialize(files[1:]) == {"/far/s.scen": got["/far/s.scen"]}
     assert os.stat(got["/far/s.scen"]).st_mtime == 0          # not written again
+
+
+def _counting(monkeypatch, module, name, calls):
+    real = getattr(module, name)
+
+    def counted(*args, **kwargs):
+        calls[name] = calls.get(name, 0) + 1
+        return real(*args, **kwargs)
+
+    monkeypatch.setattr(module, name, counted)
+
+
+def test_a_worker_builds_each_world_once_and_never_checks_it_again(monkeypatch):
+    import nspmr.evaluation.optimum as optimum
+    import nspmr.scenarios.spec as spec
+    import nspmr.scenarios.validate as validate
+    from nspmr.evaluation.bench import records, worker
+
+    worker._world.cache_clear()
+    records._scenario.cache_clear()
+    calls: dict = {}
+    for module, name in ((validate, "check_built"), (optimum, "shortest_path"),
+                         (spec, "validate_placement")):
+        _counting(monkeypatch, module, name, calls)
+    cases = b.scenario_tasks("u-cup") + b.suite_tasks("indoor:2:3")
+    tasks = b.make_tasks(cases, ["bug2", "nspmr", "bug1:standoff=0.2"], radii=(0.05,),
+                         sensor_ranges=(None, 1.5), trajectories=False)
+    first = {}
+    for t in tasks:
+        row = b.run_task(t)
+        assert row["status"] == "reached", row
+        first.setdefault(t.case, dict(calls))
+    assert calls.get("check_built", 0) == 0            # the hand-built check is simulate's
+    assert calls["shortest_path"] == len(cases)        # the optimum once per world
+    # the placement is checked while a world is loaded (its first task), never after
+    assert calls["validate_placement"] == list(first.values())[-1]["validate_placement"]
+
+
+def test_a_bench_row_is_the_run_that_simulate_makes():
+    import nspmr
+
+    task = b.make_tasks(b.scenario_tasks("u-cup"), ["bug2:standoff=0.2"], sensor_ranges=(1.5,),
+                        radii=(0.05,), max_steps=400, trajectories=False)[0]
+    row = b.run_task(task)
+    r = nspmr.simulate("u-cup", "bug2:standoff=0.2", sensor_range=1.5, radius=0.05,
+                       max_steps=400)
+    assert (row["status"], row["steps"], row["path_length"], row["sensor_range"],
+            row["sensor_rays"], row["step"], row["radius"]) == \
+        (r.status.value, r.steps, r.path_length, r.sensor.range, r.sensor.rays, r.step, 0.05)
+    from nspmr.evaluation.optimum import shortest_path
+
+    opt = shortest_path(nspmr.load_scenario("u-cup").with_overrides(radius=0.05))
+    assert row["optimal_length"] == opt.length

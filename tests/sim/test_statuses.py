@@ -432,3 +432,32 @@ def test_report_shows_each_status_in_its_own_column_and_credits_only_correct_ver
              for ln in lines[2:]}
     assert cells["walled-goal"][6:-1] == ["0", "1", "0", "2", "1", "1"]
     assert cells["paper-1"][6:-1] == ["3", "0", "1", "0", "0", "0"]
+
+
+class _ReadOnce:
+    """A position that reads as the point (1, 2) once and raises ever after."""
+
+    def __init__(self) -> None:
+        self.reads = 0
+
+    def __len__(self) -> int:
+        self.reads += 1
+        if self.reads > 1:
+            raise RuntimeError("read twice")
+        return 2
+
+    def __iter__(self):
+        return iter((1.0, 2.0))
+
+
+def test_a_planner_event_is_read_once_and_comes_back_clean():
+    from nspmr.core.actions import Event
+    from nspmr.sim.contract import read_events
+
+    hostile = Event("hit", _ReadOnce(), 3, "")            # type: ignore[arg-type]
+    plain = Event("leave", (0.5, 0.25), 4, "a note")
+    out, bad = read_events([plain, hostile])
+    assert bad is None and out[0] is plain
+    assert out[1] == Event("hit", (1.0, 2.0), 3, "") and type(out[1].position) is tuple
+    out, bad = read_events([plain, Event("hit", (1.0, float("nan")), 5, "")])
+    assert out == [] and bad is not None and "events[1] has a position" in bad

@@ -10,7 +10,8 @@ table, a ``planner_configs`` table and a ``runs`` table with one row per run
   a URI) and naming its failures; :mod:`.store`: the writer (:class:`Store`) and
   :func:`load_run`.
 * :mod:`.tasks`: building the cases and tasks of a sweep (:func:`make_tasks`).
-* :mod:`.worker`: one task in, one row out (the optimum once per world);
+* :mod:`.worker`: one task in, one row out: the task made ready once (its world loaded
+  and checked once, with its optimum) and its prebuilt objects handed to the simulator;
   :mod:`.digest`: the planner's source digest stored with each run.
 * :mod:`.executors`: local worker processes; :mod:`.cluster`: Dask; both survive any task.
 * :mod:`.sweep`: :func:`bench`, the orchestration.
