@@ -89,26 +89,8 @@ def run_twin(setup, planner, twin, tol: float):
     n_used, n_dead = len(used), len(dead)
     xs, ys, ts = xs[:steps + 1], ys[:steps + 1], ts[:steps + 1]
     trajectory = list(zip(xs.tolist(), ys.tolist()))
-    pos = trajectory[-1]
-    extra: list[Event] = []
-    message = ""
-    if outcome == k.REACHED:
-        status = Status.REACHED
-    elif outcome == k.STEP_LIMIT:
-        status = Status.STEP_LIMIT
-        message = f"stopped after max_steps={setup.max_steps} steps"
-    elif outcome == k.GAVE_UP_NO_RULE_III:        # a heuristic stop: proves nothing
-        status = Status.GAVE_UP
-        message = "no valid direction left (rule III disabled)"
-    elif outcome == k.GAVE_UP_EXHAUSTED:          # the lattice search is exhausted: a verdict
-        status = Status.UNREACHABLE
-        message = ("rule III would step back past the start: every lattice direction "
-                   "reachable from the start has been tried")
-    else:
-        status = Status.COLLISION
-        message = (f"move from ({pos[0]:.6g}, {pos[1]:.6g}) to ({tx:.6g}, {ty:.6g}) touches "
-                   "an obstacle")
-        extra.append(Event("collision", (float(tx), float(ty)), steps, message))
+    status, message, extra = _outcome(k, outcome, setup.max_steps, trajectory[-1], (tx, ty),
+                                      steps)
     stats = {"open_moves": int(state[4]), "passable_moves": int(state[5]),
              "step_backs": int(state[6]), "dead_points": int(n_dead),
              "lattice_points_visited": int(n_used) + 1}
@@ -119,6 +101,24 @@ def run_twin(setup, planner, twin, tol: float):
         step=setup.step, speed=setup.speed, max_steps=setup.max_steps, message=message,
         events=list(planner.events) + extra, planner_options=planner.options(), stats=stats,
         noise=None, believed_trajectory=None, times=ts.tolist())
+
+
+def _outcome(k, outcome: int, max_steps: int, pos, target, steps: int
+             ) -> tuple[Status, str, list[Event]]:
+    """The status, message and simulator events of the kernel's ``outcome`` code."""
+    if outcome == k.REACHED:
+        return Status.REACHED, "", []
+    if outcome == k.STEP_LIMIT:
+        return Status.STEP_LIMIT, f"stopped after max_steps={max_steps} steps", []
+    if outcome == k.GAVE_UP_NO_RULE_III:        # a heuristic stop: proves nothing
+        return Status.GAVE_UP, "no valid direction left (rule III disabled)", []
+    if outcome == k.GAVE_UP_EXHAUSTED:          # the lattice search is exhausted: a verdict
+        return Status.UNREACHABLE, ("rule III would step back past the start: every lattice "
+                                    "direction reachable from the start has been tried"), []
+    tx, ty = target
+    message = (f"move from ({pos[0]:.6g}, {pos[1]:.6g}) to ({tx:.6g}, {ty:.6g}) touches "
+               "an obstacle")
+    return Status.COLLISION, message, [Event("collision", (float(tx), float(ty)), steps, message)]
 
 
 _EMPTY = np.zeros(0)
