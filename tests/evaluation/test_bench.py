@@ -502,7 +502,8 @@ def test_a_worker_builds_each_world_once_and_never_checks_it_again(monkeypatch):
     import nspmr.scenarios.validate as validate
     from nspmr.evaluation.bench import records, worker
 
-    worker._world.cache_clear()
+    worker._scenario_at.cache_clear()
+    worker._optimum.cache_clear()
     records._scenario.cache_clear()
     calls: dict = {}
     for module, name in ((validate, "check_built"), (optimum, "shortest_path"),

@@ -37,9 +37,13 @@ from .records import ERROR, Task, _scenario, version_of
 if TYPE_CHECKING:     # shapely, which the optimum imports, is loaded by the first run
     from nspmr.evaluation.optimum import ShortestPath
 
-#: how many worlds (with their optima) a worker keeps: a world's optimum is the costly part
-#: of a run
+#: how many worlds' optima a worker keeps (a world's optimum is the costly part of a run)
 OPTIMUM_CACHE = 256
+#: how many worlds (each at one robot radius) a worker keeps loaded and checked
+SCENARIO_CACHE = 64
+
+#: a task's world as the caches key it: kind, source, .scen path, row, seed, cells, radius
+WorldKey = tuple
 
 
 @dataclass(frozen=True)
@@ -68,17 +72,20 @@ class Ready:
     octile: float | None
 
 
+@lru_cache(maxsize=SCENARIO_CACHE)
+def _scenario_at(kind: str, source: str, scen: str | None, row: int, seed: int,
+                 cells: tuple | None, radius: float | None) -> Scenario:
+    """A task's scenario, loaded and checked once per world and robot radius in a worker."""
+    s = _scenario(kind, source, scen, row, seed, cells)
+    return s if radius is None else s.with_overrides(radius=radius)
+
+
 @lru_cache(maxsize=OPTIMUM_CACHE)
-def _world(kind: str, source: str, scen: str | None, row: int, seed: int, cells: tuple | None,
-           radius: float | None, budget: float) -> tuple[Scenario, ShortestPath]:
-    """A task's world, once per world, robot radius and budget in a worker: its scenario
-    (loaded and checked once, with the radius) and its reference optimum."""
+def _optimum(world: WorldKey, budget: float) -> ShortestPath:
+    """The reference optimum of a world, once per world, radius and budget in a worker."""
     from nspmr.evaluation.optimum import shortest_path
 
-    s = _scenario(kind, source, scen, row, seed, cells)
-    if radius is not None:
-        s = s.with_overrides(radius=radius)
-    return s, shortest_path(s, budget)
+    return shortest_path(_scenario_at(*world), budget)
 
 
 def ready(task: Task, paths: dict[str, str]) -> Ready:
@@ -98,9 +105,9 @@ def ready(task: Task, paths: dict[str, str]) -> Ready:
     """
     w = task.case
     budget = OPTIMUM_BUDGET_S if task.timeout is None else min(task.timeout, OPTIMUM_BUDGET_S)
-    scen, optimum = _world(w.kind, paths.get(w.source, w.source),
-                           paths.get(w.scen, w.scen) if w.scen else None, w.row, w.seed,
-                           w.cells, task.radius, budget)
+    world = (w.kind, paths.get(w.source, w.source), paths.get(w.scen, w.scen) if w.scen else None,
+             w.row, w.seed, w.cells, task.radius)
+    scen, optimum = _scenario_at(*world), _optimum(world, budget)
     noise = None if task.noise == "{}" else parse_noise(json.loads(task.noise), "bench")
     scen, setup, planner = prepare_run(scen, task.config, sensor_range=task.sensor_range,
                                        max_steps=task.max_steps, noise=noise,
