@@ -42,8 +42,8 @@ def _named(name: str, factory: str) -> Callable[[], Scenario]:
 
 
 _ENTRIES = [
-    Builtin("paper-1", "the paper's scenario 1 (Table 3, Fig. 11): 3 boxes, (0,0) to (25,25), d = 1 m",
-            _packaged("paper-1.yaml")),
+    Builtin("paper-1", "the paper's scenario 1 (Table 3, Fig. 11): 3 boxes, (0,0) to (25,25), "
+            "d = 1 m", _packaged("paper-1.yaml")),
     Builtin("u-cup", "a U-shaped cup opening towards the start, goal behind it (optimum ~17 m)",
             _named("u-cup", "u_cup")),
     Builtin("cup-row", "three cups in a row on the start-goal line",
