@@ -13,6 +13,8 @@ of the family pickles and unpickles as itself (it crosses process boundaries in 
 
 from __future__ import annotations
 
+from typing import Any, Self
+
 
 class NspmrError(Exception):
     """The root of every error nspmr raises on purpose.
@@ -23,7 +25,9 @@ class NspmrError(Exception):
     and with it a process pool that a worker's error crosses).
     """
 
-    def __new__(cls, *args, **kwargs):
+    _made_with: tuple[tuple[Any, ...], dict[str, Any]]
+
+    def __new__(cls, *args: Any, **kwargs: Any) -> Self:
         self = super().__new__(cls, *args)
         self._made_with = (args, kwargs)
         return self

@@ -76,13 +76,7 @@ def check_target(path: str | os.PathLike, flag: str) -> str:
         raise OutputError(text, flag, f"directory {parent} does not exist")
     if os.path.exists(real) and not os.access(real, os.W_OK):
         raise OutputError(text, flag, "exists and is not writable")
-    try:
-        fd, probe = tempfile.mkstemp(prefix=".nspmr-probe-", dir=parent)
-    except OSError as e:
-        raise OutputError(text, flag, f"cannot create a file in {parent}: {_why(e)}") from None
-    os.close(fd)
-    with contextlib.suppress(OSError):
-        os.unlink(probe)
+    _probe(parent, text, flag, f"in {parent}")
     return real
 
 
@@ -96,14 +90,20 @@ def check_folder(path: str | os.PathLike, flag: str) -> str:
         os.makedirs(real, exist_ok=True)
     except OSError as e:
         raise OutputError(text, flag, f"cannot create: {_why(e)}") from None
+    _probe(real, text, flag, "in it")
+    return real
+
+
+def _probe(folder: str, text: str, flag: str, where: str) -> None:
+    """Create and remove a file in ``folder``, or raise OutputError saying it cannot be made
+    (``os.access`` says yes to root on a read-only mount: only a real file tells)."""
     try:
-        fd, probe = tempfile.mkstemp(prefix=".nspmr-probe-", dir=real)
+        fd, probe = tempfile.mkstemp(prefix=".nspmr-probe-", dir=folder)
     except OSError as e:
-        raise OutputError(text, flag, f"cannot create a file in it: {_why(e)}") from None
+        raise OutputError(text, flag, f"cannot create a file {where}: {_why(e)}") from None
     os.close(fd)
     with contextlib.suppress(OSError):
         os.unlink(probe)
-    return real
 
 
 def _mode() -> int:

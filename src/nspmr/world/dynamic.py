@@ -28,6 +28,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from typing import TypeVar
 
 import numpy as np
 
@@ -35,9 +36,31 @@ from nspmr.core.limits import MAX_SWEPT_TESTS
 from nspmr.core.observation import Point
 from nspmr.world.polygon import World, _load_kernels, polygon_edges
 
+T = TypeVar("T")
+
 
 @dataclass(frozen=True)
 class MovingObstacle:
+    """A simple polygon, where it is at t = 0, with one motion (see the module's list).
+
+    Parameters
+    ----------
+    polygon : tuple of (float, float)
+        The vertices at t = 0 (m).
+    velocity : (float, float) or None
+        m/s, for a drift (with ``bounce``) or a back-and-forth motion (with ``period``).
+    bounce : bool
+        Reflect off ``bounds``.
+    period : float or None
+        Seconds of one back-and-forth cycle.
+    waypoints : tuple of (float, float) or None
+        The closed polyline a looping motion follows; the first is where it is at t = 0.
+    speed : float or None
+        m/s along the waypoints.
+    bounds : ((float, float), (float, float)) or None
+        The box a bounce turns in.
+    """
+
     polygon: tuple[Point, ...]
     velocity: Point | None = None
     bounce: bool = False
@@ -45,16 +68,23 @@ class MovingObstacle:
     waypoints: tuple[Point, ...] | None = None
     speed: float | None = None
     bounds: tuple[Point, Point] | None = field(default=None, compare=False)
+    #: the box a bounce is computed from: the polygon's, and the original's once grown
+    _box: tuple[float, float, float, float] = field(init=False, repr=False, compare=False)
+    #: a waypoint motion's closed loop, its legs' lengths and their sum; None for a velocity
+    _loop: tuple[list[Point], list[float], float] | None = field(init=False, repr=False,
+                                                                 compare=False)
 
     def __post_init__(self) -> None:
         xs = [p[0] for p in self.polygon]
         ys = [p[1] for p in self.polygon]
         object.__setattr__(self, "_box", (min(xs), min(ys), max(xs), max(ys)))
+        loop = None
         if self.waypoints is not None:
             pts = list(self.waypoints)
-            loop = pts + [pts[0]]
-            lengths = [math.hypot(b[0] - a[0], b[1] - a[1]) for a, b in zip(loop, loop[1:])]
-            object.__setattr__(self, "_loop", (loop, lengths, sum(lengths)))
+            ring = pts + [pts[0]]
+            lengths = [math.hypot(b[0] - a[0], b[1] - a[1]) for a, b in zip(ring, ring[1:])]
+            loop = (ring, lengths, sum(lengths))
+        object.__setattr__(self, "_loop", loop)
 
     def grown(self, radius: float) -> MovingObstacle:
         """The same motion with the polygon grown by ``radius`` (the robot's configuration
@@ -69,17 +99,18 @@ class MovingObstacle:
 
     @property
     def max_speed(self) -> float:
+        """The fastest it moves (m/s): its speed along the waypoints, or its velocity's norm."""
         if self.waypoints is not None:
-            return float(self.speed)
-        return math.hypot(*self.velocity)
+            return float(_given(self.speed, "speed"))
+        return math.hypot(*_given(self.velocity, "velocity"))
 
     def offset(self, t: float) -> Point:
         """Displacement of the polygon at time t from where it is at t = 0."""
-        if self.waypoints is not None:
+        if self.waypoints is not None and self._loop is not None:
             loop, lengths, total = self._loop
             if total == 0 or self.speed == 0:
                 return (0.0, 0.0)
-            s = (self.speed * t) % total
+            s = (_given(self.speed, "speed") * t) % total
             for a, b, seg in zip(loop, loop[1:], lengths):
                 if s <= seg or seg == 0:
                     f = s / seg if seg else 0.0
@@ -89,7 +120,7 @@ class MovingObstacle:
             else:  # pragma: no cover - rounding at the very end of the loop
                 p = loop[-1]
             return (p[0] - self.waypoints[0][0], p[1] - self.waypoints[0][1])
-        vx, vy = self.velocity
+        vx, vy = _given(self.velocity, "velocity")
         if self.period is not None:
             half = self.period / 2.0
             phase = t % self.period
@@ -104,6 +135,13 @@ class MovingObstacle:
     def at(self, t: float) -> list[Point]:
         dx, dy = self.offset(t)
         return [(x + dx, y + dy) for x, y in self.polygon]
+
+
+def _given(v: T | None, name: str) -> T:
+    """A motion's value that its kind requires (a speed for waypoints, else a velocity)."""
+    if v is None:
+        raise TypeError(f"this moving obstacle's motion needs a {name}")
+    return v
 
 
 def _reflect(d: float, lo: float, hi: float) -> float:

@@ -19,6 +19,7 @@ import numpy as np
 
 from nspmr import kernels
 from nspmr.core.observation import Point
+from nspmr.world.compiled import CompiledWorld
 
 _gk = kernels.Lazy("grid")     # nspmr.kernels.grid: numba is a slow import
 
@@ -70,8 +71,10 @@ class GridMap:
         return not _load_kernels()._point_touches(occ, x, y, occ.shape[1], occ.shape[0])
 
 
-class GridWorld:
+class GridWorld(CompiledWorld):
     """An occupancy grid answering the world's two queries."""
+
+    KERNELS = "grid"
 
     def __init__(self, grid: GridMap) -> None:
         self.map = grid
@@ -80,10 +83,6 @@ class GridWorld:
         self.res = float(grid.resolution)
         self.x0, self.y0 = float(grid.origin[0]), float(grid.origin[1])
         self.bounds = grid.bounds()
-        _load_kernels()
-
-    def __setstate__(self, state: dict) -> None:   # unpickled in another process
-        self.__dict__.update(state)
         _load_kernels()
 
     def ray_distances(self, origin: Point, dx: np.ndarray, dy: np.ndarray,

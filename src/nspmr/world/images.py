@@ -103,7 +103,8 @@ def read_image(path: str, alpha: bool = False):
     raise ScenarioError(path, None, f"unsupported image type {ext or '(none)'} (use .pgm or .png)")
 
 
-def _read_png(path: str) -> np.ndarray:
+def _read_png(path: str) -> tuple[np.ndarray, np.ndarray | None]:
+    """A PNG's grey level (the mean of its colour channels) and its opacity (None without alpha)."""
     import io
     import struct
     import zlib

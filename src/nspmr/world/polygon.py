@@ -31,6 +31,7 @@ import numpy as np
 
 from nspmr import kernels
 from nspmr.core.observation import Point
+from nspmr.world.compiled import CompiledWorld
 
 _k = kernels.Lazy("rays")     # nspmr.kernels.rays: numba is a slow import
 
@@ -132,8 +133,8 @@ class EdgeGrid:
             j1 = int(math.floor((max(ay, by) - y0) / h + 1e-9))
             i0, j0 = max(i0, 0), max(j0, 0)
             i1, j1 = min(i1, nx - 1), min(j1, ny - 1)
-            ii, jj = np.meshgrid(np.arange(i0, i1 + 1), np.arange(j0, j1 + 1), indexing="ij")
-            ii, jj = ii.ravel(), jj.ravel()
+            gi, gj = np.meshgrid(np.arange(i0, i1 + 1), np.arange(j0, j1 + 1), indexing="ij")
+            ii, jj = gi.ravel(), gj.ravel()
             if len(ii) > 1:
                 keep = _segment_meets_boxes(ax, ay, bx, by,
                                             x0 + ii * h - grow, y0 + jj * h - grow,
@@ -165,18 +166,16 @@ def _segment_meets_boxes(ax, ay, bx, by, bx0, by0, bx1, by1) -> np.ndarray:
     return (lo <= c + slack) & (hi >= c - slack)
 
 
-class PolygonWorld:
+class PolygonWorld(CompiledWorld):
     """Static simple polygons plus optional rectangular bounds that act as walls."""
+
+    KERNELS = "rays"
 
     def __init__(self, obstacles: Sequence[Polygon], bounds: Bounds | None = None,
                  cell_size: float | None = None) -> None:
         self.obstacles = [tuple((float(x), float(y)) for x, y in poly) for poly in obstacles]
         self.bounds = bounds
         self.grid = EdgeGrid(polygon_edges(self.obstacles, bounds), cell_size)
-        _load_kernels()
-
-    def __setstate__(self, state: dict) -> None:   # unpickled in another process
-        self.__dict__.update(state)
         _load_kernels()
 
     def ray_distances(self, origin: Point, dx: np.ndarray, dy: np.ndarray,
