@@ -9,7 +9,7 @@ Every count a generator takes (obstacles, cups, turns, maze cells, rooms,
 moving boxes) is a whole number of at most ``nspmr.core.limits.MAX_GENERATED``
 (``MAX_MOVERS`` for moving boxes), every seed one in [0, 2^64 - 1], and the
 world's bounds stay within the coordinate limit: a generator's work is bounded
-whatever it is asked, and a bad argument raises :class:`InputError` naming it.
+whatever it is asked, and a bad argument raises :class:`~nspmr.core.errors.InputError` naming it.
 
 The families: :mod:`.traps` (cups, spiral, maze, walled goal), :mod:`.clutter`
 (random triangles and polygons), :mod:`.rooms` (the office, indoor floors),

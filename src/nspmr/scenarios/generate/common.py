@@ -5,7 +5,7 @@ only at a corner (a zero-width gap that a point robot could never pass, since
 touching counts as a collision).  Every count is checked against
 ``nspmr.core.limits.MAX_GENERATED``, every seed against ``MAX_SEED`` and every
 size against the coordinate limit, so a generator's work is bounded whatever
-it is asked; a bad argument raises :class:`InputError` naming it.
+it is asked; a bad argument raises :class:`~nspmr.core.errors.InputError` naming it.
 """
 
 from __future__ import annotations
