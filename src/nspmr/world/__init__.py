@@ -4,8 +4,10 @@ A world answers two queries, the distance along a ray and whether a move
 collides (:class:`~nspmr.world.polygon.World`), at a cost that does not grow
 with the obstacle count.  Backends: polygons (:mod:`.polygon`), occupancy
 grids (:mod:`.grid`), moving obstacles (:mod:`.dynamic`); map loaders in
-:mod:`.maps`; the compiled ray walks in ``_kernels`` and ``_grid_kernels``, compiled
-(or loaded from numba's on-disk cache) the first time a world is built.
+:mod:`.maps`; the compiled ray walks in :mod:`nspmr.kernels` (``rays``, ``grid``),
+compiled (or loaded from numba's on-disk cache) the first time a world is built
+(:mod:`.compiled`).  :mod:`.cache` builds every world, :mod:`.configspace` grows
+it by the robot's radius.
 """
 
 import importlib
