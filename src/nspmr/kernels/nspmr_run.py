@@ -12,7 +12,8 @@ from __future__ import annotations
 import os
 
 import numpy as np
-from numba import njit
+from numba import njit, types
+from numba.typed import Dict
 
 from nspmr.kernels import grid as gk
 from nspmr.kernels import nspmr as twin
@@ -50,12 +51,8 @@ def new_run(sx, sy, max_steps, n):
     state[2] = -1
     state[3] = 1
     trail = np.zeros((64, 2), dtype=np.int64)
-    used = dict()
-    used[np.int64(0)] = np.int64(0)
-    del used[np.int64(0)]
-    dead = dict()
-    dead[np.int64(0)] = np.int64(1)
-    del dead[np.int64(0)]
+    used = Dict.empty(key_type=types.int64, value_type=types.int64)
+    dead = Dict.empty(key_type=types.int64, value_type=types.int64)
     return xs, ys, ts, out, state, trail, used, dead
 
 
