@@ -83,6 +83,7 @@ def run_task(task: tuple) -> list[dict]:
         return [{**base, "planner": p, "status": "refused", "message": str(e)} for p in planners]
     out = []
     for p in planners:
+        t0 = time.perf_counter()
         try:
             r = nspmr.simulate(scen, p, timeout=timeout)
             status, message = r.status.value, r.message
@@ -91,7 +92,7 @@ def run_task(task: tuple) -> list[dict]:
         if status == "unreachable":
             status = "UNSOUND" if reachable else "unreachable ok"
         out.append({**base, "planner": p, "status": status, "message": message,
-                    "reachable": reachable})
+                    "reachable": reachable, "seconds": round(time.perf_counter() - t0, 3)})
     return out
 
 
