@@ -7,8 +7,9 @@
 Runs every planner on the generated suite worlds (seeds 1..N of each suite),
 on a sample of rows of every MovingAI dev map (``$NSPMR_MOVINGAI_DIR``, by
 default ``../shared/maps/movingai`` beside the repository; every row with ``--rows-per-map 0``)
-and on the nav2 depot map's pairs (``../shared/maps/ros/depot.yaml``, if
-present), at each robot radius.  The reference is the exact optimum of the
+and on the nav2 depot map's pairs (``$NSPMR_DEPOT``, by default
+``../shared/maps/ros/depot.yaml`` beside the repository), at each robot radius.
+What is not found is skipped, with a line on stderr saying so.  The reference is the exact optimum of the
 same scenario with the same radius (:func:`nspmr.evaluation.optimum.shortest_path`:
 the visibility graph among the grown polygons, or octile A* over the inflated
 cells): a goal it reaches is reachable.  A task whose start or goal is within
@@ -56,8 +57,13 @@ def worlds(suite_seeds: int, rows_per_map: int) -> list[tuple]:
         n = sum(1 for line in scen.read_text().splitlines()[1:] if line.strip())
         k = 1 if rows_per_map <= 0 else max(1, n // rows_per_map)
         out += [(f"{m.stem}#{row}", ("map", str(m), str(scen), row)) for row in range(0, n, k)]
+    if not out or not any(how[0] == "map" for _, how in out):
+        print(f"note: no MovingAI dev map in {MOVINGAI} (set NSPMR_MOVINGAI_DIR): skipped",
+              file=sys.stderr)
     if DEPOT.is_file():
         out += [(f"depot {s}->{g}", ("depot", s, g)) for s, g in DEPOT_PAIRS]
+    else:
+        print(f"note: no depot map at {DEPOT} (set NSPMR_DEPOT): skipped", file=sys.stderr)
     return out
 
 
