@@ -15,7 +15,13 @@ same worlds (same map or suite, same row, same noise setting), row by row:
   method; seed ``SEED``, so that a report is reproducible).
 
 ``nspmr report DB --paired A B`` prints the table; the labels A and B are
-the configuration labels that ``nspmr report`` prints (``NAME:KEY=VALUE``).
+the configuration labels that ``nspmr report`` prints (``NAME:KEY=VALUE``),
+or a *virtual best*: ``virtual-best`` followed by the options both baselines
+ran with (``virtual-best:rays=8``), which is, row by row, the better of
+``dstar-lite`` and ``field-dstar`` with those options (the same ring): the one
+that reached the goal, or, both reached, the shorter path (a tie to
+dstar-lite), with that run's planning time and steps.  A claim against "the
+best baseline" is then one table (issue 23).
 """
 
 from __future__ import annotations
@@ -33,6 +39,8 @@ TIE = 0.01          # a row within 1 % is a tie
 BOOT = 2000         # bootstrap resamples
 SEED = 12           # the bootstrap's seed
 POOLED = "(pooled)"
+VIRTUAL = "virtual-best"                     # the label prefix of the virtual best
+BASELINES = ("dstar-lite", "field-dstar")    # ... of these two, with the same options
 
 
 @dataclass
@@ -118,6 +126,34 @@ def load_runs(db: str, experiment: str | None = None) -> dict[str, dict[tuple, R
         label = config_label(planner, options, d)
         out.setdefault(label, {})[(mp, row, noise_label(noise))] = Run(
             status, length, opt, float(ptime or 0.0), int(steps or 0))
+    out.update(virtual_best(out))
+    return out
+
+
+def better(a: Run, b: Run) -> Run:
+    """The better of two runs of one row: the one that reached the goal, else the shorter
+    path; ``a`` on a tie (and when neither reached it)."""
+    ok_a, ok_b = a.status == "reached", b.status == "reached"
+    if ok_a != ok_b:
+        return a if ok_a else b
+    if ok_a and a.length is not None and b.length is not None and b.length < a.length:
+        return b
+    return a
+
+
+def virtual_best(runs: dict[str, dict[tuple, Run]]) -> dict[str, dict[tuple, Run]]:
+    """The virtual best of :data:`BASELINES` for every set of options both ran with:
+    {``virtual-best`` + options: {row: the better run}} over the rows both ran."""
+    first, second = BASELINES
+    out: dict[str, dict[tuple, Run]] = {}
+    for label, rows_a in runs.items():
+        rest = label[len(first):]
+        if not label.startswith(first) or (rest and rest[0] not in ": "):
+            continue
+        rows_b = runs.get(second + rest)
+        if rows_b is None:
+            continue
+        out[VIRTUAL + rest] = {k: better(rows_a[k], rows_b[k]) for k in rows_a if k in rows_b}
     return out
 
 
