@@ -1,25 +1,32 @@
-"""nspmr-m against the baselines, sensor for sensor: the goals table of issue 12.
+"""nspmr-m against the baselines, sensor for sensor: the goals table of issue 23.
 
 One ``nspmr bench`` sweep (one SQLite database, so ``nspmr report`` works on
-it and a killed run resumes where it stopped) over:
+it and a killed run resumes where it stopped: every run is stored as it
+finishes) over:
 
 * every MovingAI dev map in ``NSPMR_MOVINGAI_DIR`` (default
   ``../shared/maps/movingai``), ``--rows-per-map`` rows spread evenly over
   each ``.scen`` file (all of a smaller file);
-* the generated suites ``indoor``, ``traps``, ``random`` and ``dynamic``;
+* the generated suites ``indoor:20:1``, ``traps:30:1`` and ``traps:30:2``
+  (the second seed of the traps goal), ``random:20:1``, ``dynamic:60:1`` and
+  the new seeds ``dynamic:60:10`` and ``dynamic:60:11``;
 * the built-in worlds ``paper-1`` and ``office``;
 
-for nspmr-m, dstar-lite and field-dstar,
-each with NSPMR's 8 rays and with 72.  Then it prints the paired tables
-(``nspmr.evaluation.paired``) and the goals table.
+for nspmr-m, dstar-lite and field-dstar, each with NSPMR's 8 rays and with
+72.  Then it prints the paired tables (``nspmr.evaluation.paired``) against
+each baseline and against their virtual best (per row the better of the two
+at the same ring), and the goals table of issue 23.
 
 Full run (the figures of docs/nspmr-m.md say which run they come from)::
 
     python benchmarks/nspmr_m_vs_baselines.py --db out/nspmr-m.sqlite
 
-Smaller runs: ``--rows-per-map 20`` and smaller suites, or ``--quick``
-(10 rows per map, 10 worlds per suite).  ``--report-only`` prints the tables
-of an existing database without running anything.
+Smaller runs: ``--rows-per-map 20`` and smaller suites (``--suite-size``),
+or ``--quick`` (10 rows per map, 10 worlds per suite).  ``--report-only``
+prints the tables of an existing database without running anything.
+``--rerun-changed`` runs again the stored runs of a planner whose source
+changed since (``nspmr bench --rerun-changed``), e.g. nspmr-m after a change,
+into a database that holds the baselines already.
 """
 
 from __future__ import annotations
@@ -41,7 +48,9 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import harness  # noqa: E402
 
 NAME = "nspmr-m-vs-baselines"
-SUITES = ("indoor", "traps", "random", "dynamic")
+#: (kind, default size, seed) of the generated suites
+SUITES = (("indoor", 20, 1), ("traps", 30, 1), ("traps", 30, 2), ("random", 20, 1),
+          ("dynamic", 60, 1), ("dynamic", 60, 10), ("dynamic", 60, 11))
 SCENARIOS = ("paper-1", "office")
 
 
@@ -56,22 +65,29 @@ def dev_maps(folder: str) -> list[tuple[str, str]]:
     return out
 
 
+def label(name: str, rays: int) -> str:
+    """The configuration label of ``name`` with ``rays`` rays (72 is the baselines' own)."""
+    return name if rays == 72 else f"{name}:rays={rays}"
+
+
 def pairs(rays_list=(8, 72)) -> list[tuple[str, str, int]]:
-    """(nspmr-m label, baseline label, rays) for every baseline and sensor."""
+    """(nspmr-m label, baseline label, rays) for every baseline, their virtual best, and
+    sensor."""
     out = []
     baselines = ["dstar-lite"] + (["field-dstar"] if "field-dstar" in PLANNERS else [])
     for rays in rays_list:
         m = "nspmr-m" if rays == 8 else f"nspmr-m:rays={rays}"
-        for b in baselines:
-            out.append((m, f"{b}:rays={rays}" if rays != 72 else b, rays))
+        for b in baselines + ([paired.VIRTUAL] if len(baselines) == 2 else []):
+            out.append((m, label(b, rays), rays))
     return out
 
 
 def labels() -> list[str]:
+    """The configurations the sweep runs (the virtual best is made from two of them)."""
     out = []
     for a, b, _ in pairs():
         for x in (a, b):
-            if x not in out:
+            if x not in out and not x.startswith(paired.VIRTUAL):
                 out.append(x)
     return out
 
@@ -114,85 +130,89 @@ def kind_of(mp: str) -> str:
     return "static"
 
 
+def safety(st: dict, lines: list[str]) -> None:
+    """Goal 3: 100 % success and 0 collisions on every static world and on each dynamic
+    suite, for every nspmr-m configuration."""
+    for lab in sorted(x for x in st if x.startswith("nspmr-m")):
+        groups: dict[str, dict[str, int]] = {}
+        for mp, d in st[lab].items():
+            name = {"map": "the dev maps", "static": "the static suites and worlds"}.get(
+                kind_of(mp), f"the dynamic suite {mp}")
+            c = groups.setdefault(name, {})
+            for k, v in d.items():
+                c[k] = c.get(k, 0) + v
+        for name in sorted(groups):
+            c = groups[name]
+            n, ok = sum(c.values()), c.get("reached", 0)
+            fails = ", ".join(f"{k} {v}" for k, v in sorted(c.items()) if k != "reached")
+            goal_row(lines, f"`{lab}` on {name}: 100 % success, 0 collisions",
+                     f"{ok}/{n} = {100 * ok / n:.1f} %" + (f" ({fails})" if fails else ""),
+                     ok == n)
+
+
+def goal_row(lines: list[str], goal: str, measured: str, ok: bool) -> None:
+    lines.append(f"| {goal} | {measured} | {'yes' if ok else '**no**'} |")
+
+
+def lengths(runs: dict, m: str, rays: int, lines: list[str]) -> None:
+    """Goal 1 at one ring: pooled over the dev maps, median and p90 no worse than the
+    virtual best and better than each baseline; wins >= losses on 8 of 10 dev maps; and
+    goal 2, planning per step <= 1/3 of dstar-lite's."""
+    for b in ("dstar-lite", "field-dstar", paired.VIRTUAL):
+        bl = label(b, rays)
+        if m not in runs or bl not in runs:
+            continue
+        entries = paired.compare(runs[m], runs[bl])
+        maps = [e for e in entries if e.map.endswith(".map")]
+        if not maps:
+            continue
+        pool = paired.compare(runs[m], runs[bl], {"dev maps": [e.map for e in maps]})[-1]
+        virtual = b == paired.VIRTUAL
+        for q, name in ((pool.median, "median"), (pool.p90, "p90")):
+            va, vb = q("a"), q("b")
+            goal_row(lines, f"{rays} rays, dev maps pooled: {name} ÷ opt of `{m}` "
+                     f"{'≤' if virtual else '<'} `{bl}`",
+                     f"{va:.3f} vs {vb:.3f} ({pool.rows} paired rows)",
+                     va <= vb if virtual else va < vb)
+        if virtual:
+            continue
+        bad = [e for e in maps if e.wins < e.losses]
+        goal_row(lines, f"{rays} rays vs `{bl}`: wins ≥ losses on ≥ 8 of the dev maps",
+                 f"{len(maps) - len(bad)}/{len(maps)}" + (
+                     "; missed: " + ", ".join(f"{e.map} {e.wins}-{e.losses}" for e in bad)
+                     if bad else ""), len(maps) - len(bad) >= min(8, len(maps)))
+        if b == "dstar-lite":
+            ta, tb = pool.step_time("a"), pool.step_time("b")
+            goal_row(lines, f"{rays} rays, dev maps pooled: planning per step ≤ 1/3 of `{bl}`",
+                     f"{ta * 1e3:.4f} vs {tb * 1e3:.4f} ms = {ta / tb:.2f}", ta * 3 <= tb)
+
+
+def traps(runs: dict, m: str, rays: int, lines: list[str]) -> None:
+    """Goal 4: on each traps suite, nspmr-m's median ≤ the best baseline's (the lower of
+    the two medians, each over the rows it reached)."""
+    seeds = sorted({mp for rows in runs.values() for mp, _, _ in rows if mp.startswith("traps")})
+    for suite in seeds:
+        med = {}
+        for x in (m, label("dstar-lite", rays), label("field-dstar", rays)):
+            r = [v.length / v.optimum for (mp, _, _), v in runs.get(x, {}).items()
+                 if mp == suite and v.status == "reached" and v.length and v.optimum]
+            if r:
+                med[x] = float(np.median(r))
+        if m not in med or len(med) < 2:
+            continue
+        best = min((v, k) for k, v in med.items() if k != m)
+        goal_row(lines, f"{rays} rays, {suite}: median of `{m}` ≤ the best baseline's",
+                 f"{med[m]:.3f} vs {best[0]:.3f} (`{best[1]}`)", med[m] <= best[0])
+
+
 def goals(db: str) -> str:
     runs = paired.load_runs(db)
-    st = statuses(db)
     lines = ["| goal | measured | met |", "|---|---|---|"]
-
-    def row(goal, measured, ok):
-        lines.append(f"| {goal} | {measured} | {'yes' if ok else '**no**'} |")
-
-    # 1. success and collisions
-    for label in sorted(st):
-        if not label.startswith("nspmr-m"):
-            continue
-        for kind, what in (("map", "dev maps"), ("static", "static suites and worlds"),
-                           ("dynamic", "dynamic suite")):
-            c = {}
-            for mp, d in st[label].items():
-                if kind_of(mp) == kind:
-                    for k, v in d.items():
-                        c[k] = c.get(k, 0) + v
-            n = sum(c.values())
-            if not n:
-                continue
-            ok = c.get("reached", 0)
-            fails = ", ".join(f"{k} {v}" for k, v in sorted(c.items()) if k != "reached")
-            row(f"`{label}` on the {what}: 100 % success, 0 collisions",
-                f"{ok}/{n} = {100 * ok / n:.1f} %" + (f" ({fails})" if fails else ""),
-                ok == n)
-    # 2. sensor for sensor, pooled over the dev maps, and per map and suite
-    for a, b, rays in pairs():
-        if a not in runs or b not in runs:
-            continue
-        entries = paired.compare(runs[a], runs[b])
-        per_map = [e for e in entries if e.map != paired.POOLED]
-        maps = [e.map for e in per_map if e.map.endswith(".map")]
-        pool = paired.compare(runs[a], runs[b], {"dev maps": maps})[-1] if maps else None
-        if pool is not None:
-            for q, name in ((pool.median, "median"), (pool.p90, "p90")):
-                va, vb = q("a"), q("b")
-                row(f"{rays} rays, dev maps pooled: {name} ÷ opt of `{a}` < `{b}`",
-                    f"{va:.3f} vs {vb:.3f} ({pool.rows} paired rows)", va < vb)
-            ta, tb = pool.step_time("a"), pool.step_time("b")
-            row(f"{rays} rays, dev maps pooled: planning per step ≤ 1/5 of `{b}`",
-                f"{ta * 1e3:.4f} vs {tb * 1e3:.4f} ms = 1/{tb / ta:.1f}", ta * 5 <= tb)
-        bad_med = [e for e in per_map if not e.median("a") <= 1.02 * e.median("b")]
-        bad_wl = [e for e in per_map if e.wins < e.losses]
-        row(f"{rays} rays vs `{b}`: per map/suite median ≤ 1.02x",
-            f"{len(per_map) - len(bad_med)}/{len(per_map)} met" + (
-                "; missed: " + ", ".join(f"{e.map} {e.median('a'):.3f}/{e.median('b'):.3f}"
-                                         for e in bad_med) if bad_med else ""), not bad_med)
-        row(f"{rays} rays vs `{b}`: per map/suite wins ≥ losses",
-            f"{len(per_map) - len(bad_wl)}/{len(per_map)} met" + (
-                "; missed: " + ", ".join(f"{e.map} {e.wins}-{e.losses}" for e in bad_wl)
-                if bad_wl else ""), not bad_wl)
-        slow = [e for e in per_map if e.map.endswith(".map")
-                and not e.step_time("a") * 3 <= e.step_time("b")]
-        row(f"{rays} rays vs `{b}`: planning per step ≤ 1/3 on every map",
-            f"{len(maps) - len(slow)}/{len(maps)} met" + (
-                "; missed: " + ", ".join(f"{e.map} 1/{e.step_time('b') / e.step_time('a'):.1f}"
-                                         for e in slow) if slow else ""), not slow)
-    # 3. nspmr-m alone, 8 rays
-    m8 = runs.get("nspmr-m", {})
-    ratios = [r.length / r.optimum for (mp, _, _), r in m8.items()
-              if mp.endswith(".map") and r.status == "reached" and r.length and r.optimum]
-    if ratios:
-        med, p90 = float(np.median(ratios)), float(np.quantile(ratios, 0.9))
-        row("`nspmr-m` dev maps pooled: median ≤ 1.10", f"{med:.3f} ({len(ratios)} runs)",
-            med <= 1.10)
-        row("`nspmr-m` dev maps pooled: p90 ≤ 2.0", f"{p90:.3f}", p90 <= 2.0)
-    p1 = [r for (mp, _, _), r in m8.items() if mp == "paper-1"]
-    if p1:
-        length = p1[0].length
-        row("`nspmr-m` paper-1 ≤ 38.0 m",
-            "-" if length is None else f"{length:.2f} m ({p1[0].status})",
-            length is not None and length <= 38.0)
-    traps = [r.length / r.optimum for (mp, _, _), r in m8.items()
-             if mp.startswith("traps") and r.status == "reached" and r.length and r.optimum]
-    if traps:
-        med = float(np.median(traps))
-        row("`nspmr-m` traps suite median ≤ 1.5x", f"{med:.3f} ({len(traps)} runs)", med <= 1.5)
+    safety(statuses(db), lines)
+    for rays in (8, 72):
+        m = "nspmr-m" if rays == 8 else f"nspmr-m:rays={rays}"
+        lengths(runs, m, rays, lines)
+        traps(runs, m, rays, lines)
     return "\n".join(lines)
 
 
@@ -202,7 +222,7 @@ def report(db: str) -> str:
     for a, b, _ in pairs():
         if a in runs and b in runs:
             parts.append(paired.table(paired.compare(runs[a], runs[b]), a, b))
-    parts.append("Goals (issue 12)\n\n" + goals(db))
+    parts.append("Goals (issue 23)\n\n" + goals(db))
     return "\n\n".join(parts)
 
 
@@ -226,6 +246,8 @@ def main(argv=None) -> int:
     ap.add_argument("--planners", default=None, metavar="LABELS",
                     help="run only these of the labels (comma-separated), e.g. the baselines "
                     "first and nspmr-m later into the same database (a resume)")
+    ap.add_argument("--rerun-changed", action="store_true",
+                    help="run again the stored runs of a planner whose source changed")
     ap.add_argument("--report-only", action="store_true",
                     help="print the tables of an existing database")
     args = ap.parse_args(argv)
@@ -239,9 +261,7 @@ def main(argv=None) -> int:
 def run(args) -> int:
     if args.quick:
         args.rows_per_map, args.suite_size = 10, 10
-    sizes = {"indoor": 20, "traps": 30, "random": 20, "dynamic": 60}
-    if args.suite_size is not None:
-        sizes = {k: args.suite_size for k in sizes}
+    sizes = {} if args.suite_size is None else {k: args.suite_size for k, _, _ in SUITES}
     planners = planners_arg(args.planners)           # checked before anything runs
     if args.report_only and not os.path.isfile(args.db):
         raise ValueError(f"--db: {args.db}: no such file")
@@ -257,11 +277,13 @@ def run(args) -> int:
             cmd += ["--map", mp, "--scen", scen]
         for s in SCENARIOS:
             cmd += ["--scenario", s]
-        for kind in SUITES:
-            cmd += ["--suite", f"{kind}:{sizes[kind]}:1"]
+        for kind, size, seed in SUITES:
+            cmd += ["--suite", f"{kind}:{sizes.get(kind, size)}:{seed}"]
         cmd += ["--timeout", str(args.timeout)]
         if args.workers:
             cmd += ["--workers", str(args.workers)]
+        if args.rerun_changed:
+            cmd += ["--rerun-changed"]
         rc = nspmr_main(cmd)
         if rc:
             return rc
