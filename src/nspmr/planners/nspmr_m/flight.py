@@ -6,22 +6,40 @@ See :mod:`nspmr.planners.nspmr_m` for the design and the measured reason of each
 from __future__ import annotations
 
 import math
+from typing import TYPE_CHECKING
 
+from nspmr.core.errors import PlannerError
 from nspmr.core.observation import Observation, Point
 
 from ..base import Action
 from .memory import SQRT2, ij_of, node_of, octile
+from .moving import Movers
+
+#: a leg: ((x, y) of its end in lattice units, does it end on a row?, its length in pitches)
+Leg = tuple[tuple[float, float], bool, float]
 
 #: the guard in flight: legs no longer than this (lattice pitches), so that a mover coming
 #: from the side has little time to arrive during one, and is looked at again at each stop
 GUARDED_LEG = 3.0
 
 
-class Flight:
+class Flight(Movers):
     """The flight part of :class:`~nspmr.planners.nspmr_m.NSPMRM` (a mixin: it uses the
-    planner's ``goal_ij``, ``pitch``, ``node``, ``flight``, ``no_flight`` and ``go``)."""
+    planner's attributes declared below and its ``go`` and ``point``)."""
 
-    def flight_step(self, obs: Observation, x: float, y: float) -> tuple | None:
+    start: Point
+    goal_ij: tuple[float, float]
+    flights: bool
+    no_flight: set[int]
+    #: in flight: (origin node, stop (x, y), stop on a row?, end of the leg (x, y))
+    flight: tuple[int, tuple[float, float], bool, tuple[float, float]] | None
+
+    if TYPE_CHECKING:
+        def go(self, n: int) -> Action: ...
+
+        def point(self, n: int) -> Point: ...
+
+    def flight_step(self, obs: Observation, x: float, y: float) -> Leg | None:
         """The next leg along the goal ray from lattice position (x, y), or None.
 
         Eq. 4 with theta_i = theta_d: the goal ray is one of the robot's own
@@ -37,7 +55,7 @@ class Flight:
             tmax = min(tmax, self.caution / self.pitch)
         return self.crossing(x, y, tmax)
 
-    def crossing(self, x: float, y: float, tmax: float) -> tuple | None:
+    def crossing(self, x: float, y: float, tmax: float) -> Leg | None:
         """The last crossing of a lattice row or column within ``tmax`` pitches along the
         goal ray from (x, y): ((x, y) of it, on a row?, its distance in pitches)."""
         gi, gj = self.goal_ij
@@ -59,7 +77,7 @@ class Flight:
             return (x + t * ux, float(m)), True, t
         return (float(m), y + t * uy), False, t
 
-    def guarded_leg(self, leg: tuple, x: float, y: float) -> tuple:
+    def guarded_leg(self, leg: Leg, x: float, y: float) -> Leg:
         """The guard in flight: the leg cut at the last crossing within GUARDED_LEG pitches
         (the rest is flown in further legs along the same line, so a static run's path is
         the same, in more steps); the whole leg when the guard is off."""
@@ -69,7 +87,8 @@ class Flight:
 
     def start_flight(self, obs: Observation) -> Action | None:
         """Leave the lattice along the goal ray when that beats the staircase of Eq. 4."""
-        ni, nj = ij_of(self.node)
+        n = self.at()
+        ni, nj = ij_of(n)
         gi, gj = self.goal_ij
         phi = math.atan2(abs(gj - nj), abs(gi - ni))
         phi = min(phi, math.pi / 2 - phi)                # angle from the nearest axis
@@ -81,17 +100,19 @@ class Flight:
         if leg is None or leg[2] < 1.0:
             return None
         cut = self.guarded_leg(leg, ni, nj)
-        if self.guard > 0 and self.near_face(self.fresh_faces, self.point(self.node),
+        if self.guard > 0 and self.near_face(self.fresh_faces, self.point(n),
                                              self.lattice_point(*cut[0])):
             return None                                  # the guard: a new face near its end
-        self.no_flight.add(self.node)                     # one flight per lattice point
-        self.flight = (self.node, cut[0], cut[1], leg[0])
+        self.no_flight.add(n)                             # one flight per lattice point
+        self.flight = (n, cut[0], cut[1], leg[0])
         self.node = None
         self.counts["flight_legs"] += 1
         return Action.move_to(self.lattice_point(*cut[0]))
 
     def continue_flight(self, obs: Observation) -> Action:
         """At a flight stop: fly on while the goal ray is open, else back onto the lattice."""
+        if self.flight is None:
+            raise PlannerError("nspmr-m: a flight step with no flight")
         origin, (x, y), on_row, end = self.flight
         ranges = obs.ranges[::len(obs.ranges) // 8].tolist()     # I1..I8
         if self.guard > 0:

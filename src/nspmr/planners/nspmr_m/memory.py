@@ -6,6 +6,7 @@ See :mod:`nspmr.planners.nspmr_m` for the design and the measured reason of each
 from __future__ import annotations
 
 import math
+from collections.abc import Iterable
 
 # the lattice directions, their lengths and the octile distance in its two units, from the
 # one lattice module (ANGLES, SQRT2, LEN, INF: re-exported for the planner)
@@ -64,13 +65,13 @@ class Memory:
         self.free_nodes: set[int] = {0}      # lattice points a ray swept or the robot stood on
         self.suspect: set[int] = set()       # far ends of blocked edges, not known free
         self.certified: set[int] = set()     # lattice squares (lower-left node) known free
-        self.box = None                      # bounding box of the blocked edges' ends
+        self.box: list[int] | None = None    # bounding box of the blocked edges' ends
         self.moved = False                   # a reading contradicted the memory: things move
         self.corners: set[int] = set()       # diagonal edges closed between two suspect points
         self.use_corners = True              # off once a verdict had to be checked without them
 
     def record(self, n: int, ranges: list[float], max_range: float, pitch: float,
-               now: float = 0.0):
+               now: float = 0.0) -> tuple[list[int], dict[int, bool], list[int]]:
         """Store the 8 lattice readings taken at lattice point n at time ``now``.
 
         Returns the newly blocked edges, the points whose suspicion changed
@@ -79,7 +80,10 @@ class Memory:
         moved away: a contradiction, which sets ``moved``).  An edge found
         blocked again gets the new time (``forget`` ages it from there).
         """
-        new_edges, hits, swept_all, freed = [], [], [(n,)], []
+        new_edges: list[int] = []
+        hits: list[int] = []
+        freed: list[int] = []
+        swept_all: list[Iterable[int]] = [(n,)]
         free, blocked, free_nodes, suspect = self.free, self.blocked, self.free_nodes, self.suspect
         free_nodes.add(n)
         for k in range(8):
@@ -130,8 +134,8 @@ class Memory:
                 self._corners_at(m, now_suspect, now, new_edges, freed)
         return new_edges, changes, freed
 
-    def _corners_at(self, m: int, now_suspect: bool, now: float, new_edges: list,
-                    freed: list) -> None:
+    def _corners_at(self, m: int, now_suspect: bool, now: float, new_edges: list[int],
+                    freed: list[int]) -> None:
         """The corner rule: the diagonal edge that passes between two suspect points is closed.
 
         Two suspect points that are diagonal neighbours are two obstacle cells

@@ -21,6 +21,10 @@ from .memory import ANGLES, AXIS, DIAG, DN, INF, LEN, SQRT2, TOL, Memory, ij_of,
 from .search import Search
 
 _TWO_PI = 2.0 * math.pi
+#: what changed for the search: (blocked edges, cut goal links, {point: suspect?}, freed edges)
+Changes = tuple[list[int], list[int], dict[int, bool], list[int]]
+#: a plan step: (direction, -1 for the goal link; next local node; its cost to the goal)
+Step = tuple[int, int, float]
 
 
 @dataclass
@@ -90,22 +94,23 @@ class NSPMRM(Flight, Planner):
         # from the first step with a finer ring
         greedy = self.greedy if self.greedy is not None else (self.rays or 8) == 8
         self.planning = not greedy
-        self.search: Search | None = None
+        self.search: Search | LatticeTwin | None = None
         # the compiled twin of the search core, unless NSPMR_REFERENCE=1 (then Search)
         self.twin = LatticeTwin if compiled() else None
-        self._trig = None                    # the twin's off-lattice rays: (angles, cos, sin)
+        # the twin's off-lattice rays: (angles, cos, sin)
+        self._trig: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None
         if self.twin is not None:
             warm_up()                                    # numba's loading: not planning time
-        self.flight: tuple | None = None     # (origin node, stop (x, y), stop on a row?)
+        self.flight = None                   # see Flight.flight
         self.no_flight: set[int] = set()
-        self.look: tuple | None = None       # caution: (node, readings) of the first look
+        self.look = None                     # caution: (node, readings) of the first look
         self.tick = 1e-2                     # a step's duration (s), learnt from the clock
         self.last_time: float | None = None
-        self.pending: tuple = ([], [], {}, [])   # changes not yet given to the search
+        self.pending: Changes = ([], [], {}, [])   # changes not yet given to the search
         self.waited = 0.0                    # time waited for a closed way to reopen
         self.guarded: set[int] = set()       # lattice points where the guard chose a detour
-        self.faces: list = []                # the guard: the faces of the last scan (world)
-        self.fresh_faces: list = []          # ... and those of them that were new or moved
+        self.faces = []                      # the guard: the faces of the last scan (world)
+        self.fresh_faces = []                # ... and those of them that were new or moved
         self.counts = {"greedy_moves": 0, "flight_legs": 0, "rejoins": 0, "plan_moves": 0,
                        "shortcut_moves": 0, "searches": 0, "replans": 0, "expansions": 0,
                        "looks": 0, "waits": 0, "forgotten": 0, "ray_suspects": 0,
@@ -170,71 +175,6 @@ class NSPMRM(Flight, Planner):
         self.pending = ([], [], {}, [])
         return self.plan(obs, ranges, pend, avoid, tight)
 
-    def tight_moves(self, ranges: list[float], max_range: float, position: Point) -> int:
-        """The guard: a bit mask of the lattice moves that would end near a face that moves.
-
-        Two neighbouring lattice rays j, j + 1 that both meet something close
-        together (no farther apart than 1.1 times the shorter reading: one flat
-        face, not a gap between two obstacles) give a face: the line through
-        the two points, extended past them (where the rays do not look).  A
-        static flat face is the same line in world coordinates from one scan to
-        the next; a face that is not (new, or moved) may be a moving obstacle,
-        which 8 rays cannot otherwise tell from a wall.  A move that ends within
-        ``guard`` pitches of such a face, and no farther from it than the robot
-        is now, is *tight*.  Decisions, measured (docs/nspmr-m.md): without the
-        "same line" test the guard also detoured along static walls (5 of the 22
-        polygon suite worlds 1-11 % longer); with it, static runs are unchanged.
-        """
-        faces = self.new_faces(ranges, max_range, position)
-        tight = 0
-        pitch = self.pitch
-        for k in range(8):
-            dx = LEN[k] * pitch * math.cos(ANGLES[k])
-            dy = LEN[k] * pitch * math.sin(ANGLES[k])
-            if self.near_face(faces, position, (position[0] + dx, position[1] + dy)):
-                tight |= 1 << k
-        return tight
-
-    def new_faces(self, ranges: list[float], max_range: float, position: Point) -> list:
-        """The faces of this scan that are not a line of the last scan: (n_x, n_y, c) with
-        n . x = c in world coordinates; the scan's faces are kept for the next call."""
-        px, py = position
-        pts = [None] * 8
-        for j in range(8):
-            r = ranges[j]
-            if r < max_range:
-                a = ANGLES[j]
-                pts[j] = (px + r * math.cos(a), py + r * math.sin(a))
-        before, now, new = self.faces, [], []
-        tol = 0.05 * self.pitch
-        for j in range(8):
-            a, b = pts[j], pts[(j + 1) % 8]
-            if a is None or b is None:
-                continue
-            ex, ey = b[0] - a[0], b[1] - a[1]
-            norm = math.hypot(ex, ey)
-            if norm < 1e-12 or norm > 1.1 * min(ranges[j], ranges[(j + 1) % 8]):
-                continue                  # too far apart to be one flat face: a gap between
-            nx, ny = -ey / norm, ex / norm
-            face = (nx, ny, nx * a[0] + ny * a[1])
-            now.append(face)
-            if not any(nx * mx + ny * my > 0.999 and abs(face[2] - mc) < tol
-                       for mx, my, mc in before):
-                new.append(face)                          # not the same line as last scan
-        self.faces, self.fresh_faces = now, new
-        return new
-
-    def near_face(self, faces: list, here: Point, there: Point) -> bool:
-        """Whether a move from ``here`` ends within the guard of one of ``faces``, on the
-        robot's side of it and no farther from it than the robot is now."""
-        g = self.guard * self.pitch
-        for nx, ny, c in faces:
-            d0 = c - (nx * here[0] + ny * here[1])
-            d = c - (nx * there[0] + ny * there[1])
-            if (d > 0) == (d0 > 0) and abs(d) < g and abs(d) <= abs(d0) + 1e-9:
-                return True
-        return False
-
     def off_lattice_hits(self, n: int, obs: Observation, every: int, suspects: dict) -> None:
         """A ring finer than 8: each other ray's obstacle point makes its lattice cell suspect."""
         i, j = ij_of(n)
@@ -266,60 +206,12 @@ class NSPMRM(Flight, Planner):
                 suspects[m] = True
                 self.counts["ray_suspects"] += 1
 
-    def look_twice(self, obs: Observation) -> Action | int:
-        """Wait or detour among moving things: the directions to avoid now, or a wait.
-
-        Once the memory has seen the world move, whenever something is nearer
-        than ``caution`` the robot waits one step's time and looks again; the
-        lattice directions within 45 deg of a ray whose reading shrank
-        meanwhile (something closing in) are avoided for this move (a detour).
-        When every direction is avoided it waits again (let it pass).
-        """
-        r = obs.ranges
-        if float(r.min()) >= self.caution:
-            self.look = None
-            return 0
-        if float(r.min()) < self.pitch:
-            # within a lattice step: no time to look twice; leave out the lattice
-            # directions next to the rays that read it (all within 45 deg; if that leaves
-            # no free move, only the nearest to each), and move
-            self.look = None
-            every = len(r) // 8
-            broad = narrow = 0
-            for idx in range(len(r)):
-                if r[idx] < self.pitch:
-                    k = idx // every
-                    for d in (-1, 0, 1, 2 if idx % every else 1):
-                        broad |= 1 << ((k + d) % 8)
-                    narrow |= 1 << (round(idx / every) % 8)
-            for avoid in (broad, narrow):
-                if any(not avoid >> k & 1 and
-                       float(r[k * every]) > LEN[k] * self.pitch * (1.0 + TOL) for k in range(8)):
-                    return avoid
-        if self.look is None or self.look[0] != self.node:
-            self.look = (self.node, r.copy())
-            self.counts["looks"] += 1
-            return Action.stay(self.tick)
-        before = self.look[1]
-        self.look = None
-        avoid = 0
-        every = len(r) // 8
-        for idx in range(len(r)):
-            if r[idx] < before[idx] - 1e-9:
-                k = idx // every                        # the lattice ray at or before it
-                for d in (-1, 0, 1, 2 if idx % every else 1):
-                    avoid |= 1 << ((k + d) % 8)
-        if avoid == 0xFF:
-            self.counts["waits"] += 1
-            return Action.stay(self.tick)                # closing in from all round: wait
-        return avoid
-
     # --- open space: NSPMR's Eqs. 2-4 -----------------------------------------------------
 
     def greedy_step(self, obs: Observation, ranges: list[float], avoid: int = 0,
                     tight: int = 0) -> Action | None:
         """One step of NSPMR's motion; None when it would loop or has no way (rules II, III)."""
-        n = self.node
+        n = self.at()
         if self.flights and not avoid and n not in self.no_flight and \
                 obs.goal_range >= obs.max_range and not self.near_mover(obs):
             action = self.start_flight(obs)
@@ -341,10 +233,6 @@ class NSPMRM(Flight, Planner):
             return None
         self.counts["greedy_moves"] += 1
         return self.go(nxt)
-
-    def near_mover(self, obs: Observation) -> bool:
-        """Things move and something is within ``caution``: no long flight legs now."""
-        return self.memory.moved and float(obs.ranges.min()) < self.caution
 
     def eq4(self, obs: Observation, ranges: list[float], avoid: int = 0) -> int | None:
         """Eq. 4 over the open directions (Eq. 3), else over the passable ones; ties CCW."""
@@ -372,7 +260,7 @@ class NSPMRM(Flight, Planner):
 
     def box_needed(self) -> tuple[int, int, int, int]:
         """The lattice box the search must cover: all that is known, with a free ring round it."""
-        ri, rj = ij_of(self.node)
+        ri, rj = ij_of(self.at())
         gi, gj = self.goal_ij
         lo_i, lo_j = min(0, ri, math.floor(gi) - 1), min(0, rj, math.floor(gj) - 1)
         hi_i, hi_j = max(0, ri, math.floor(gi) + 2), max(0, rj, math.floor(gj) + 2)
@@ -382,34 +270,39 @@ class NSPMRM(Flight, Planner):
             hi_i, hi_j = max(hi_i, bx[2]), max(hi_j, bx[3])
         return lo_i, lo_j, hi_i, hi_j
 
-    def plan(self, obs: Observation, ranges: list[float], changes: tuple,
-             avoid: int = 0, tight: int = 0) -> Action:
-        """One step over the memory: update D* Lite with what changed, then follow it."""
+    def searcher(self, obs: Observation, n: int, changes: Changes) -> Search | LatticeTwin:
+        """D* Lite over the memory, updated with ``changes`` and consistent at node n: the
+        current search, or a new one on a larger box when knowledge reached its ring."""
         need = self.box_needed()
         s = self.search
-        inside = s is not None and (s.box[0] < need[0] and s.box[1] < need[1]
-                                    and need[2] < s.box[2] and need[3] < s.box[3])
-        if not inside:
-            # (re)start D* Lite on a box with a margin: a ring that holds no known obstacle
-            # changes neither connectivity nor octile lengths (project onto the box)
-            reach = int(obs.max_range / self.pitch) + 2
-            lo_i, lo_j, hi_i, hi_j = need
-            grow = max(2 * reach, 16, (hi_i - lo_i) // 4, (hi_j - lo_j) // 4)
-            box = (lo_i - grow, lo_j - grow, hi_i + grow, hi_j + grow)
-            if s is not None:
-                self.counts["expansions"] += s.expansions
-            links = {n: (INF if n in self.blocked_links else c) for n, c in self.links.items()}
-            s = self.search = (self.twin or Search)(self.memory, box, links, self.goal_ij,
-                                                    self.node,
-                                                    round(AXIS * self.penalty / self.pitch),
-                                                    self.side)
-            self.counts["searches"] += 1
-        else:
-            s.advance(self.node)
+        if s is not None and (s.box[0] < need[0] and s.box[1] < need[1]
+                              and need[2] < s.box[2] and need[3] < s.box[3]):
+            s.advance(n)
             if any(changes):
                 s.change(*changes)
                 self.counts["replans"] += 1
             s.compute()                                   # little to do when nothing changed
+            return s
+        # (re)start D* Lite on a box with a margin: a ring that holds no known obstacle
+        # changes neither connectivity nor octile lengths (project onto the box)
+        reach = int(obs.max_range / self.pitch) + 2
+        lo_i, lo_j, hi_i, hi_j = need
+        grow = max(2 * reach, 16, (hi_i - lo_i) // 4, (hi_j - lo_j) // 4)
+        box = (lo_i - grow, lo_j - grow, hi_i + grow, hi_j + grow)
+        if s is not None:
+            self.counts["expansions"] += s.expansions
+        links = {m: (INF if m in self.blocked_links else c) for m, c in self.links.items()}
+        s = self.search = (self.twin or Search)(self.memory, box, links, self.goal_ij, n,
+                                                round(AXIS * self.penalty / self.pitch),
+                                                self.side)
+        self.counts["searches"] += 1
+        return s
+
+    def plan(self, obs: Observation, ranges: list[float], changes: Changes,
+             avoid: int = 0, tight: int = 0) -> Action:
+        """One step over the memory: update D* Lite with what changed, then follow it."""
+        n = self.at()
+        s = self.searcher(obs, n, changes)
         here = s.start
         if s.cost_to_goal(here) == INF and self.memory.corners:
             # the verdict rests on hard facts only: check it again without the corner rule
@@ -427,11 +320,11 @@ class NSPMRM(Flight, Planner):
                 "the free region known to be connected to the robot is closed and does not "
                 "hold the goal")
         self.waited = 0.0
-        if self.flights and not avoid and self.node not in self.no_flight and \
+        if self.flights and not avoid and n not in self.no_flight and \
                 obs.goal_range >= obs.max_range and not self.near_mover(obs):
             # the way is open again: nothing known lengthens the lattice path from here, and
             # the goal ray is open (Eq. 3), so fly as in open space; once per lattice point
-            i, j = ij_of(self.node)
+            i, j = ij_of(n)
             gi, gj = self.goal_ij
             if s.cost_to_goal(here) <= AXIS * octile(gi - i, gj - j) + DIAG:
                 action = self.start_flight(obs)
@@ -447,17 +340,24 @@ class NSPMRM(Flight, Planner):
             if free:
                 k = max(free, key=lambda kk: (ranges[kk], -kk))
                 self.counts["flee_moves"] += 1
-                return self.go(self.node + DN[k])
+                return self.go(n + DN[k])
         if step is None:                                  # every way out is closing in: wait
             self.counts["waits"] += 1
             return Action.stay(self.tick)
+        return self.plan_move(obs, ranges, s, step, avoid, tight)
+
+    def plan_move(self, obs: Observation, ranges: list[float], s: Search | LatticeTwin,
+                  step: Step, avoid: int, tight: int) -> Action:
+        """The move of the plan's ``step`` from the robot's node: a detour of the guard, a
+        certified shortcut, or the step itself."""
+        n, here = self.at(), s.start
         k, nxt, cost = step
-        if k >= 0 and tight >> k & 1 and self.node not in self.guarded:
+        if k >= 0 and tight >> k & 1 and n not in self.guarded:
             # the guard: a move that is not tight and costs at most one diagonal step more,
             # once per lattice point (so the cost to go still falls between detours)
             alt = self.best_step(s, here, obs.goal_bearing, avoid | tight)
             if alt is not None and alt[0] >= 0 and alt[2] <= cost + DIAG:
-                self.guarded.add(self.node)
+                self.guarded.add(n)
                 self.counts["guarded_moves"] += 1
                 k, nxt, cost = alt
         if k < 0:                                         # only the goal link is left
@@ -476,15 +376,17 @@ class NSPMRM(Flight, Planner):
         self.counts["plan_moves"] += 1
         return self.go(s.global_of(nxt))
 
-    def best_step(self, s: Search, here: int, theta_d: float, exclude: int | None = None):
+    def best_step(self, s: Search | LatticeTwin, here: int, theta_d: float,
+                  exclude: int | None = None) -> Step | None:
         """argmin of c + g over the successors, ties to Eq. 4 (nearest the goal bearing).
 
         ``exclude``: None, or a bit mask of the lattice moves not allowed (the goal link
         then is not allowed either).  The compiled twin decides the same in one call.
         """
-        if self.twin is not None:
+        if isinstance(s, LatticeTwin):
             return s.best_step(here, theta_d, self.ties == "distance", exclude)
-        best, best_key = None, None
+        best: Step | None = None
+        best_key = None
         for cost, k, t in s.successors(here):
             if cost == INF or (exclude is not None and (k < 0 or exclude >> k & 1)):
                 continue
@@ -501,7 +403,7 @@ class NSPMRM(Flight, Planner):
                 best, best_key = (k, t, cost), key
         return best
 
-    def shortcut(self, s: Search, here: int, k: int, nxt: int) -> int | None:
+    def shortcut(self, s: Search | LatticeTwin, here: int, k: int, nxt: int) -> int | None:
         """The farthest point of the plan that a certified straight segment reaches.
 
         This is the line-of-sight test of Theta* (Nash et al. 2007) used as

@@ -24,6 +24,8 @@ from __future__ import annotations
 
 import math
 
+from nspmr.core.errors import PlannerError
+
 from ..lattice import AXIS, COST, DI, DIAG, DJ, octile_cost
 from ..search.core import INF, IncrementalSearch
 from .memory import DN, OPEN_DIRS, Memory, ij_of, node_of
@@ -33,6 +35,9 @@ _C2 = DIAG - 2 * AXIS
 
 class Search(IncrementalSearch):
     """D* Lite (the shared core) over the memory, on a box; see the module docstring."""
+
+    # the core declares s_start = None, untyped; here it is always a local vertex
+    s_start: int  # type: ignore[assignment]
 
     def __init__(self, memory: Memory, box: tuple[int, int, int, int],
                  links: dict[int, float], goal_ij: tuple[float, float], start: int,
@@ -72,7 +77,7 @@ class Search(IncrementalSearch):
             if loc is not None:
                 self.links[loc] = c if c == INF else math.ceil(AXIS * c)
         self.goal_ij = goal_ij
-        self.s_start = self.local(start)
+        self.s_start = self.inside(start)
         self._sij = divmod(self.s_start, H)
         self.initialize(self.GOAL)
         self.compute_shortest_path()
@@ -98,18 +103,26 @@ class Search(IncrementalSearch):
             return li * self.H + lj
         return None
 
+    def inside(self, n: int) -> int:
+        """The local vertex of lattice point n, which the box holds (the robot's)."""
+        loc = self.local(n)
+        if loc is None:
+            raise PlannerError(f"nspmr-m: lattice point {ij_of(n)} outside its search box")
+        return loc
+
     def global_of(self, loc: int) -> int:
         li, lj = divmod(loc, self.H)
         return node_of(li + self.fi, lj + self.fj)
 
     # --- the graph for the core --------------------------------------------------------------
 
-    def succ(self, u: int) -> list:
+    def succ(self, u: int) -> list[tuple[int, float]]:
         """(s', c(u, s')) for the finite edges of u; the goal's are its links."""
         pget, DL = self.pen.get, self.DL
         if u == self.GOAL:
             return [(s, c + pget(s, 0)) for s, c in self.links.items() if c < INF]
         pu = pget(u, 0)
+        out: list[tuple[int, float]]
         if self.side and self.pen:
             out = []
             for k in OPEN_DIRS[self.mask[u]]:
@@ -121,12 +134,12 @@ class Search(IncrementalSearch):
         else:
             out = [(u + DL[k], COST[k] + pu + pget(u + DL[k], 0))
                    for k in OPEN_DIRS[self.mask[u]]]
-        c = self.links.get(u)
-        if c is not None and c < INF:
-            out.append((self.GOAL, c + pu))
+        cl = self.links.get(u)
+        if cl is not None and cl < INF:
+            out.append((self.GOAL, cl + pu))
         return out
 
-    def h(self, a: int, b: int) -> int:
+    def h(self, a: int, b: int) -> float:
         """Octile distance between lattice points; Euclidean (rounded down) to the goal."""
         if a == b:
             return 0
@@ -175,7 +188,7 @@ class Search(IncrementalSearch):
 
     def advance(self, n: int) -> None:
         """The robot is at lattice point n (s_start); k_m grows on the next change."""
-        self.s_start = self.local(n)
+        self.s_start = self.inside(n)
         self._sij = divmod(self.s_start, self.H)
 
     def _edge_cost(self, a: int, k: int) -> float:
@@ -190,7 +203,7 @@ class Search(IncrementalSearch):
         return c
 
     def change(self, edges: list[int], links: list[int], suspects: dict[int, bool],
-               freed: list[int] = ()) -> None:
+               freed: list[int] | tuple[()] = ()) -> None:
         """Fig. 4's loop over changed edge costs (``update_edge`` of the core)."""
         if not (edges or links or suspects or freed):
             return
@@ -247,7 +260,7 @@ class Search(IncrementalSearch):
             for a, k, c_old in old:
                 if c_old < INF:
                     edge_to(a, k, c_old)
-            if old_goal is not None:
+            if old_goal is not None and c_goal is not None:
                 changed.append((u, self.GOAL, old_goal, c_goal + new_pen))
         for u, v, c_old, c_new in changed:
             self.update_edge(u, v, c_old, c_new)
