@@ -58,6 +58,8 @@ class Movers:
         polygon suite worlds 1-11 % longer); with it, static runs are unchanged.
         """
         faces = self.new_faces(ranges, max_range, position)
+        if not faces:
+            return 0                                      # nothing new or moved: no move tight
         tight = 0
         pitch = self.pitch
         for k in range(8):
