@@ -36,14 +36,15 @@ RUNS = [
 ]
 
 
-def hand_made_db(path: str) -> str:
+def hand_made_db(path: str, runs: list | None = None) -> str:
     with sqlite3.connect(path) as c:
         c.executescript(schema.SCHEMA)
         c.execute("INSERT INTO meta VALUES ('schema_version', ?)", (str(schema.SCHEMA_VERSION),))
         c.execute("INSERT INTO experiments VALUES (1, 'e', 't', 't', '0.3.0', '3.11', 'h', "
                   "'by hand')")
         configs: dict[tuple[str, str], int] = {}
-        for k, (planner, opts, mp, row, status, length, opt, ptime, steps) in enumerate(RUNS):
+        for k, (planner, opts, mp, row, status, length, opt, ptime, steps) in enumerate(
+                RUNS if runs is None else runs):
             o = json.dumps(opts, sort_keys=True)
             if (planner, o) not in configs:
                 configs[(planner, o)] = len(configs) + 1
@@ -94,3 +95,37 @@ def test_better_prefers_the_run_that_reached_then_the_shorter():
     fail = R("timeout", None, 10.0, 0.1, 1)
     assert paired.better(fail, a) is a and paired.better(a, fail) is a
     assert paired.better(fail, R("collision", 2.0, 10.0, 0.1, 1)) is fail
+
+
+def test_the_goals_table_of_the_comparison_script(tmp_path):
+    """benchmarks/nspmr_m_vs_baselines.py's goals (issue 23) from a hand-made database: two
+    dev-map rows and a traps suite, nspmr-m ahead in length, behind in planning time."""
+    import importlib.util
+    import pathlib
+    path = pathlib.Path(__file__).resolve().parents[2] / "benchmarks" / "nspmr_m_vs_baselines.py"
+    spec = importlib.util.spec_from_file_location("nspmr_m_vs_baselines", path)
+    script = importlib.util.module_from_spec(spec)
+    assert spec.loader is not None
+    spec.loader.exec_module(script)
+    runs = []
+    for mp, row in (("a.map", 0), ("a.map", 1), ("traps-s1", 0)):
+        runs += [("nspmr-m", {}, mp, row, "reached", 10.5, 10.0, 0.3, 10),
+                 ("dstar-lite", {"rays": 8}, mp, row, "reached", 12.0, 10.0, 0.2, 10),
+                 ("field-dstar", {"rays": 8}, mp, row, "reached", 11.0, 10.0, 0.9, 10)]
+    runs.append(("nspmr-m", {}, "dynamic-s10", 0, "collision", 1.0, 10.0, 0.1, 5))
+    text = script.goals(hand_made_db(str(tmp_path / "g.sqlite"), runs))
+    lines = text.splitlines()
+
+    def row(start):
+        (hit,) = [x for x in lines if x.startswith("| " + start)]
+        return hit
+
+    assert row("8 rays, dev maps pooled: median ÷ opt of `nspmr-m` ≤ `virtual-best:rays=8`"
+               ).endswith("| 1.050 vs 1.100 (2 paired rows) | yes |")
+    assert row("8 rays vs `field-dstar:rays=8`: wins ≥ losses").endswith("| 1/1 | yes |")
+    assert row("8 rays, dev maps pooled: planning per step ≤ 1/3 of `dstar-lite:rays=8`"
+               ).endswith("= 1.50 | **no** |")
+    assert row("8 rays, traps-s1: median of `nspmr-m`").endswith(
+        "| 1.050 vs 1.100 (`field-dstar:rays=8`) | yes |")
+    assert row("`nspmr-m` on the dynamic suite dynamic-s10").endswith(
+        "| 0/1 = 0.0 % (collision 1) | **no** |")
