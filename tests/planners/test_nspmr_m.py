@@ -252,6 +252,21 @@ def test_in_open_space_a_flight_follows_the_goal_ray_to_a_lattice_line():
     assert math.hypot(bx - x, by - y) <= P + 1e-9
 
 
+@pytest.mark.parametrize("flight_memory", [True, False])
+def test_a_flight_stops_rays_make_the_cells_of_their_obstacle_points_suspect(flight_memory):
+    p = fresh((10.0, 3.7), flight_memory=flight_memory)
+    a = p.act(observe(p, (0.0, 0.0), [1.0] * 8))
+    x, y = a.target                                       # a flight stop, off the lattice
+    assert p.node is None
+    ranges = [1.0] * 8
+    ranges[N] = 0.33                                      # an obstacle point straight up
+    p.act(observe(p, a.target, ranges, goal_range=0.2))
+    cell = node_of(round(x / P), round((y + 0.33) / P))   # the lattice cell it falls in
+    assert (cell in p.memory.suspect) is flight_memory
+    assert p.stats()["stop_suspects"] == (1 if flight_memory else 0)
+    assert p.pending[2] == ({cell: True} if flight_memory else {})   # for the next search
+
+
 def test_flights_only_where_the_staircase_is_longer():
     p = fresh((10.0, 10.0))                               # on a lattice diagonal
     assert p.act(observe(p, (0.0, 0.0), [1.0] * 8)).target == pytest.approx((0.1, 0.1))

@@ -30,6 +30,9 @@ class Flight(Movers):
     start: Point
     goal_ij: tuple[float, float]
     flights: bool
+    flight_memory: bool
+    #: the changes not yet given to the search (the planner's ``pending``)
+    pending: tuple[list[int], list[int], dict[int, bool], list[int]]
     no_flight: set[int]
     #: in flight: (origin node, stop (x, y), stop on a row?, end of the leg (x, y))
     flight: tuple[int, tuple[float, float], bool, tuple[float, float]] | None
@@ -114,6 +117,8 @@ class Flight(Movers):
         if self.flight is None:
             raise PlannerError("nspmr-m: a flight step with no flight")
         origin, (x, y), on_row, end = self.flight
+        if self.flight_memory:
+            self.record_stop(obs, x, y)
         ranges = obs.ranges[::len(obs.ranges) // 8].tolist()     # I1..I8
         if self.guard > 0:
             faces = self.new_faces(ranges, obs.max_range, obs.position)
@@ -162,6 +167,23 @@ class Flight(Movers):
                 self.counts["rejoins"] += 1
                 return self.go(node_of(oi, oj))
         return self.go(origin)                            # retrace the flight: free by construction
+
+    def record_stop(self, obs: Observation, x: float, y: float) -> None:
+        """What the rays of a flight stop at lattice position (x, y) teach: the lattice cell
+        each obstacle point falls in becomes suspect (the rule of a finer ring's rays off
+        the lattice, ``NSPMRM.off_lattice_hits``), unless the point lies on a cell vertex."""
+        p, mr, mem = self.pitch, obs.max_range, self.memory
+        for a, r in zip(obs.angles.tolist(), obs.ranges.tolist()):
+            if r >= mr:
+                continue
+            c, sn = math.cos(a), math.sin(a)
+            px, py = x + r / p * c, y + r / p * sn            # the obstacle point
+            if abs(px - math.floor(px) - 0.5) < 1e-6 and abs(py - math.floor(py) - 0.5) < 1e-6:
+                continue                                   # on a cell vertex: any of 3 cells
+            m = node_of(round(px + 1e-6 * c), round(py + 1e-6 * sn))   # past the face
+            if mem.mark_suspect(m):
+                self.pending[2][m] = True
+                self.counts["stop_suspects"] += 1
 
     def lattice_point(self, x: float, y: float) -> Point:
         return (self.start[0] + self.pitch * x, self.start[1] + self.pitch * y)

@@ -40,6 +40,8 @@ class NSPMRM(Flight, Planner):
                                  doc="NSPMR's greedy Eq. 4 until it would loop (false: plan at "
                                  "once; none: greedy with 8 rays, plan at once with more)")
     flights: bool = option(True, doc="Eq. 4 with the goal ray itself as a direction (any angle)")
+    flight_memory: bool = option(True, doc="a flight stop's rays make the cells of their "
+                                 "obstacle points suspect (as a finer ring's do)")
     any_angle: bool = option(True, doc="shortcuts through certified free space while planning")
     clearance: float = option(0.25, low=0.0,
                               doc="margin of a shortcut, in lattice pitches (delta / 2)")
@@ -114,7 +116,7 @@ class NSPMRM(Flight, Planner):
         self.counts = {"greedy_moves": 0, "flight_legs": 0, "rejoins": 0, "plan_moves": 0,
                        "shortcut_moves": 0, "searches": 0, "replans": 0, "expansions": 0,
                        "looks": 0, "waits": 0, "forgotten": 0, "ray_suspects": 0,
-                       "guarded_moves": 0, "flee_moves": 0}
+                       "guarded_moves": 0, "flee_moves": 0, "stop_suspects": 0}
 
     def point(self, n: int) -> Point:
         i, j = ij_of(n)
