@@ -284,6 +284,8 @@ def run(args) -> int:
             cmd += ["--workers", str(args.workers)]
         if args.rerun_changed:
             cmd += ["--rerun-changed"]
+        if args.planners:
+            cmd += ["--extend"]          # some of the labels: the others may be stored already
         rc = nspmr_main(cmd)
         if rc:
             return rc

@@ -39,6 +39,9 @@ Decisions (each with its measurement in docs/nspmr-m.md):
   forbidden); blocked edges are hard facts, and the ``unreachable`` verdict
   rests on them alone (guessed closures, the corner rule, are dropped and
   the plan made again before it is declared);
+* a flight stop's rays (off the lattice) make the cell of each obstacle
+  point suspect, as a finer ring's rays off the lattice do at lattice points
+  (``flight_memory``), so that what a flight saw is not forgotten;
 * two diagonal suspect points close the diagonal between them (staircase
   walls of grid maps), and a diagonal pays the penalty of its suspect side
   points (D* Lite's no corner cutting, priced);
