@@ -112,20 +112,23 @@ class Movers:
                 return True
         return False
 
-    def look_twice(self, obs: Observation) -> Action | int:
+    def look_twice(self, obs: Observation, first: bool = False) -> Action | int:
         """Wait or detour among moving things: the directions to avoid now, or a wait.
 
-        Once the memory has seen the world move, whenever something is nearer
-        than ``caution`` the robot waits one step's time and looks again; the
-        lattice directions within 45 deg of a ray whose reading shrank
-        meanwhile (something closing in) are avoided for this move (a detour).
-        When every direction is avoided it waits again (let it pass).
+        Whenever something is nearer than ``caution`` the robot waits one
+        step's time and looks again; the lattice directions within 45 deg of a
+        ray whose reading shrank meanwhile (something closing in) are avoided
+        for this move (a detour).  When every direction is avoided it waits
+        again (let it pass).  ``first``: nothing has been seen to move yet (the
+        first look, ``first_look``): then there is always a second look, even
+        within a lattice step, so that in a static world, where the second
+        scan is the first, the move is the one it would have been.
         """
         r = obs.ranges
         if float(r.min()) >= self.caution:
             self.look = None
             return 0
-        if float(r.min()) < self.pitch:
+        if not first and float(r.min()) < self.pitch:
             # within a lattice step: no time to look twice; leave out the lattice
             # directions next to the rays that read it (all within 45 deg; if that leaves
             # no free move, only the nearest to each), and move

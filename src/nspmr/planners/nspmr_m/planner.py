@@ -58,6 +58,8 @@ class NSPMRM(Flight, Planner):
                                  "forgotten")
     caution: float = option(0.3, low=0.0,
                             doc="once things are seen to move: look twice within this range (m)")
+    first_look: bool = option(True, doc="look twice within caution also before anything is "
+                              "seen to move (a static run's path is the same, with waits)")
     guard: float = option(0.45, low=0.0,
                           doc="prefer lattice moves that end at least this far (in lattice "
                           "pitches) from the faces two neighbouring rays see (0: off)")
@@ -161,8 +163,8 @@ class NSPMRM(Flight, Planner):
         pend[2].update(suspects)
         pend[3].extend(freed)
         avoid = 0
-        if mem.moved:
-            look = self.look_twice(obs)
+        if mem.moved or self.first_look:
+            look = self.look_twice(obs, first=not mem.moved)
             if isinstance(look, Action):
                 return look
             avoid = look
