@@ -322,36 +322,37 @@ def test_the_guard_detours_from_a_face_that_slides_onto_the_robot():
 
 def test_the_dynamic_worlds_where_0_2_collided_are_safe_and_the_guard_is_why():
     """dynamic:60:1 rows 18, 54, 55, where 0.2.0 met its first mover: all reached now; on
-    100021 (a lattice move) and 100058 (a 0.96 m flight leg) the guard does it (and, on
-    100021, the first look does too: only without both it collides), on 100057 the rule for
-    something within a lattice step (no second look, move)."""
+    100021 (a lattice move) and 100058 (a 0.96 m flight leg) the guard does it (on 100021
+    the first look would do it too), on 100057 the rule for something within a lattice
+    step (no second look, move)."""
     from nspmr.scenarios.generate import SUITES
     for seed in (100021, 100057, 100058):
         scen = SUITES["dynamic"](seed)
         r = nspmr.simulate(scen, "nspmr-m")
         assert r.status is nspmr.Status.REACHED, (seed, r.message)
         if seed != 100057:
-            assert nspmr.simulate(scen, "nspmr-m:first_look=false").status is \
-                nspmr.Status.REACHED
-            assert nspmr.simulate(scen, "nspmr-m:guard=0:first_look=false").status is \
-                nspmr.Status.COLLISION
+            assert nspmr.simulate(scen, "nspmr-m:guard=0").status is nspmr.Status.COLLISION
+            if seed == 100021:
+                assert nspmr.simulate(scen, "nspmr-m:guard=0:first_look=true").status is \
+                    nspmr.Status.REACHED
 
 
 @pytest.mark.parametrize("seed, rays", [(11 * 100_003 + 21, 8), (11 * 100_003 + 13, 72),
                                          (11 * 100_003 + 59, 72)])
-def test_the_first_look_is_what_keeps_the_new_dynamic_seeds_safe(seed, rays):
+def test_the_first_look_keeps_three_worlds_of_a_new_dynamic_seed_safe(seed, rays):
     """dynamic:60:11 rows 21 (8 rays) and 13, 59 (72 rays): a mover comes at the robot
-    before any reading contradicts the memory; without the first look it collides."""
+    before any reading contradicts the memory; without the first look (the default, see
+    docs/nspmr-m.md for why it is off) it collides."""
     from nspmr.scenarios.generate import SUITES
     scen = SUITES["dynamic"](seed)
-    assert nspmr.simulate(scen, f"nspmr-m:rays={rays}").status is nspmr.Status.REACHED
-    r = nspmr.simulate(scen, f"nspmr-m:rays={rays}:first_look=false")
-    assert r.status is nspmr.Status.COLLISION
+    r = nspmr.simulate(scen, f"nspmr-m:rays={rays}:first_look=true")
+    assert r.status is nspmr.Status.REACHED
+    assert nspmr.simulate(scen, f"nspmr-m:rays={rays}").status is nspmr.Status.COLLISION
 
 
 def test_in_a_static_world_the_first_look_waits_once_and_moves_as_without_it():
     ranges = [0.25, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0]          # a wall 0.25 m east
-    p, q = fresh((0.0, 5.0)), fresh((0.0, 5.0), first_look=False)
+    p, q = fresh((0.0, 5.0), first_look=True), fresh((0.0, 5.0))
     first = p.act(observe(p, (0.0, 0.0), ranges))
     assert first.target is None and p.stats()["looks"] == 1        # a wait: look again
     again = p.act(observe(p, (0.0, 0.0), ranges))                 # the same scan: static

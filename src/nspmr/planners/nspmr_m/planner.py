@@ -58,8 +58,8 @@ class NSPMRM(Flight, Planner):
                                  "forgotten")
     caution: float = option(0.3, low=0.0,
                             doc="once things are seen to move: look twice within this range (m)")
-    first_look: bool = option(True, doc="look twice within caution also before anything is "
-                              "seen to move (a static run's path is the same, with waits)")
+    first_look: bool = option(False, doc="look twice within caution also before anything "
+                              "is seen to move (a static run's path is the same, with waits)")
     guard: float = option(0.45, low=0.0,
                           doc="prefer lattice moves that end at least this far (in lattice "
                           "pitches) from the faces two neighbouring rays see (0: off)")
