@@ -252,6 +252,21 @@ def test_in_open_space_a_flight_follows_the_goal_ray_to_a_lattice_line():
     assert math.hypot(bx - x, by - y) <= P + 1e-9
 
 
+@pytest.mark.parametrize("flight_memory", [True, False])
+def test_a_flight_stops_rays_make_the_cells_of_their_obstacle_points_suspect(flight_memory):
+    p = fresh((10.0, 3.7), flight_memory=flight_memory)
+    a = p.act(observe(p, (0.0, 0.0), [1.0] * 8))
+    x, y = a.target                                       # a flight stop, off the lattice
+    assert p.node is None
+    ranges = [1.0] * 8
+    ranges[N] = 0.33                                      # an obstacle point straight up
+    p.act(observe(p, a.target, ranges, goal_range=0.2))
+    cell = node_of(round(x / P), round((y + 0.33) / P))   # the lattice cell it falls in
+    assert (cell in p.memory.suspect) is flight_memory
+    assert p.stats()["stop_suspects"] == (1 if flight_memory else 0)
+    assert p.pending[2] == ({cell: True} if flight_memory else {})   # for the next search
+
+
 def test_flights_only_where_the_staircase_is_longer():
     p = fresh((10.0, 10.0))                               # on a lattice diagonal
     assert p.act(observe(p, (0.0, 0.0), [1.0] * 8)).target == pytest.approx((0.1, 0.1))
@@ -307,8 +322,9 @@ def test_the_guard_detours_from_a_face_that_slides_onto_the_robot():
 
 def test_the_dynamic_worlds_where_0_2_collided_are_safe_and_the_guard_is_why():
     """dynamic:60:1 rows 18, 54, 55, where 0.2.0 met its first mover: all reached now; on
-    100021 (a lattice move) and 100058 (a 0.96 m flight leg) the guard is what does it, on
-    100057 the rule for something within a lattice step (no second look, move)."""
+    100021 (a lattice move) and 100058 (a 0.96 m flight leg) the guard does it (on 100021
+    the first look would do it too), on 100057 the rule for something within a lattice
+    step (no second look, move)."""
     from nspmr.scenarios.generate import SUITES
     for seed in (100021, 100057, 100058):
         scen = SUITES["dynamic"](seed)
@@ -316,6 +332,31 @@ def test_the_dynamic_worlds_where_0_2_collided_are_safe_and_the_guard_is_why():
         assert r.status is nspmr.Status.REACHED, (seed, r.message)
         if seed != 100057:
             assert nspmr.simulate(scen, "nspmr-m:guard=0").status is nspmr.Status.COLLISION
+            if seed == 100021:
+                assert nspmr.simulate(scen, "nspmr-m:guard=0:first_look=true").status is \
+                    nspmr.Status.REACHED
+
+
+@pytest.mark.parametrize("seed, rays", [(11 * 100_003 + 21, 8), (11 * 100_003 + 13, 72),
+                                         (11 * 100_003 + 59, 72)])
+def test_the_first_look_keeps_three_worlds_of_a_new_dynamic_seed_safe(seed, rays):
+    """dynamic:60:11 rows 21 (8 rays) and 13, 59 (72 rays): a mover comes at the robot
+    before any reading contradicts the memory; without the first look (the default, see
+    docs/nspmr-m.md for why it is off) it collides."""
+    from nspmr.scenarios.generate import SUITES
+    scen = SUITES["dynamic"](seed)
+    r = nspmr.simulate(scen, f"nspmr-m:rays={rays}:first_look=true")
+    assert r.status is nspmr.Status.REACHED
+    assert nspmr.simulate(scen, f"nspmr-m:rays={rays}").status is nspmr.Status.COLLISION
+
+
+def test_in_a_static_world_the_first_look_waits_once_and_moves_as_without_it():
+    ranges = [0.25, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0]          # a wall 0.25 m east
+    p, q = fresh((0.0, 5.0), first_look=True), fresh((0.0, 5.0))
+    first = p.act(observe(p, (0.0, 0.0), ranges))
+    assert first.target is None and p.stats()["looks"] == 1        # a wait: look again
+    again = p.act(observe(p, (0.0, 0.0), ranges))                 # the same scan: static
+    assert again.target == pytest.approx(q.act(observe(q, (0.0, 0.0), ranges)).target)
 
 
 def test_the_goal_in_sight_is_reached_straight():
