@@ -156,8 +156,11 @@ def _run(planner: Planner, scen: Scenario, seen: list, call_seconds: float = CAL
             return Action.give_up("not an Action")
         return a
 
-    planner.act = checked
-    planner.reset = lambda start, goal: timed("reset", reset, start, goal)
+    # act and reset are shadowed on the instance for this run only (the simulator must see
+    # the planner itself: its sensor, stats, events and options); deleting the attributes
+    # below unshadows the methods.  mypy refuses any assignment to a method.
+    planner.act = checked  # type: ignore[method-assign]
+    planner.reset = lambda start, goal: timed("reset", reset, start, goal)  # type: ignore[method-assign]
     try:
         r = run(Run(world=scen.world(), start=scen.start, goal=scen.goal, step=scen.robot.step,
                     speed=scen.robot.speed, max_steps=1500, scenario=scen.name,
@@ -184,31 +187,37 @@ def check_planner(cls: type, *, step: float = 0.2, sensor_range: float = 1.0,
                   run_seconds: float = RUN_SECONDS) -> list[str]:
     """Check ``cls`` (a :class:`~nspmr.Planner` subclass); return the names of the checks.
 
-    ``call_seconds`` bounds one call of ``reset`` or ``act``, ``run_seconds``
-    one run on a check world (stopped by the simulator's wall clock, where a
-    timer signal can be had: the main thread of a POSIX process).
+    Parameters
+    ----------
+    cls : type
+        A ``@dataclass`` subclass of :class:`~nspmr.Planner`.
+    step, sensor_range : float
+        The robot step and sensor range the planner is built with.
+    call_seconds : float
+        The bound of one call of ``reset`` or ``act``.
+    run_seconds : float
+        The bound of one run on a check world (stopped by the simulator's wall
+        clock, where a timer signal can be had: the main thread of a POSIX
+        process).
 
-    Raises :class:`ConformanceError` naming every check that fails.
+    Returns
+    -------
+    list of str
+        :data:`CHECKS`, every one passed.
+
+    Raises
+    ------
+    ConformanceError
+        Naming every check that fails.
     """
-    name = getattr(cls, "name", None) or getattr(cls, "__name__", repr(cls))
+    name = str(getattr(cls, "name", None) or getattr(cls, "__name__", repr(cls)))
     if not (isinstance(cls, type) and issubclass(cls, Planner) and is_dataclass(cls)):
-        raise ConformanceError(str(name), ["not a @dataclass subclass of nspmr.Planner"])
-    problems: list[str] = []
-    if not (isinstance(cls.name, str) and cls.name):
-        problems.append("no name (a class attribute 'name')")
-    if not (isinstance(cls.reference, str) and cls.reference):
-        problems.append("no reference (a class attribute 'reference' citing the source)")
-
-    # declared options
-    for f in option_fields(cls):
-        spec = spec_of(f)
-        if spec is None:
-            problems.append(f"option {f.name!r} declares no type and range "
-                            "(make it with nspmr.planners.option(...))")
+        raise ConformanceError(name, ["not a @dataclass subclass of nspmr.Planner"])
+    problems = _declared(cls)
     try:
         planner = cls(step=step, sensor_range=sensor_range)
     except Exception as e:  # noqa: BLE001 - the check reports whatever the class raises
-        raise ConformanceError(str(name), problems + [
+        raise ConformanceError(name, problems + [
             f"cannot be built with its defaults: {type(e).__name__}: {e}"]) from None
 
     # a sensor, checked before any ray is cast (a 10^7-ray ring is refused, never cast)
@@ -217,27 +226,53 @@ def check_planner(cls: type, *, step: float = 0.2, sensor_range: float = 1.0,
     except Exception as e:  # noqa: BLE001 - whatever the planner's sensor() raises
         bad_sensor = f"sensor() raised {type(e).__name__}: {e}"
     if bad_sensor:
-        raise ConformanceError(str(name), problems + [bad_sensor])
+        raise ConformanceError(name, problems + [bad_sensor])
 
     # pickles before a run
+    blank: bytes | None
     try:
         blank = pickle.dumps(planner)
     except Exception as e:  # noqa: BLE001
         problems.append(f"does not pickle: {type(e).__name__}: {e}")
         blank = None
 
+    problems.extend(_runs(cls, planner, blank, step, sensor_range, (call_seconds, run_seconds)))
+    problems.extend(_module_holds(cls))
+    if problems:
+        raise ConformanceError(name, problems)
+    return list(CHECKS)
+
+
+def _declared(cls: type[Planner]) -> list[str]:
+    """The problems of the class attributes and of the option declarations."""
+    problems = []
+    if not (isinstance(cls.name, str) and cls.name):
+        problems.append("no name (a class attribute 'name')")
+    if not (isinstance(cls.reference, str) and cls.reference):
+        problems.append("no reference (a class attribute 'reference' citing the source)")
+    for f in option_fields(cls):
+        if spec_of(f) is None:
+            problems.append(f"option {f.name!r} declares no type and range "
+                            "(make it with nspmr.planners.option(...))")
+    return problems
+
+
+def _runs(cls: type[Planner], planner: Planner, blank: bytes | None, step: float,
+          sensor_range: float, bounds: tuple[float, float]) -> list[str]:
+    """The problems of the runs on the check worlds: actions, bounds, determinism after
+    reset and for a fresh instance, no world held, pickling after a run."""
+    problems: list[str] = []
     not_actions: list[str] = []
     for scen in _worlds():
         try:
-            first = _run(planner, scen, not_actions, call_seconds, run_seconds)
+            first = _run(planner, scen, not_actions, *bounds)
             if not_actions:
                 break
             world = _find_world(planner)
             if world:
                 problems.append(f"holds a world after a run on {scen.name}: {world}")
-            again = _run(planner, scen, not_actions, call_seconds, run_seconds)
-            fresh = _run(cls(step=step, sensor_range=sensor_range), scen, not_actions,
-                         call_seconds, run_seconds)
+            again = _run(planner, scen, not_actions, *bounds)
+            fresh = _run(cls(step=step, sensor_range=sensor_range), scen, not_actions, *bounds)
         except Exception as e:  # noqa: BLE001
             problems.append(f"raised on {scen.name}: {type(e).__name__}: {e}")
             break
@@ -254,25 +289,24 @@ def check_planner(cls: type, *, step: float = 0.2, sensor_range: float = 1.0,
             after = pickle.dumps(planner)
             if blank is not None:
                 copy = pickle.loads(blank)
-                if _run(copy, scen, not_actions, call_seconds, run_seconds) != first:
+                if _run(copy, scen, not_actions, *bounds) != first:
                     problems.append(f"an unpickled copy runs differently on {scen.name}")
             pickle.loads(after)
         except Exception as e:  # noqa: BLE001
             if blank is not None:
                 problems.append(f"does not pickle after a run: {type(e).__name__}: {e}")
             break
-    problems.extend(not_actions[:1])
+    return problems + not_actions[:1]
 
+
+def _module_holds(cls: type) -> list[str]:
+    """The first world-like class or module that the planner's module holds, as a problem."""
     module = sys.modules.get(cls.__module__)
     for key, value in vars(module).items() if module else ():
         bad = _forbidden(value) if isinstance(value, (type, types.ModuleType)) else None
         if bad and not bad.startswith("nspmr.sim.result"):
-            problems.append(f"its module holds {key} = {bad}: a planner sees observations only")
-            break
-
-    if problems:
-        raise ConformanceError(str(name), problems)
-    return list(CHECKS)
+            return [f"its module holds {key} = {bad}: a planner sees observations only"]
+    return []
 
 
 __all__ = ["check_planner", "ConformanceError", "CHECKS"]
