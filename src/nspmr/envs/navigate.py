@@ -4,75 +4,48 @@ The robot is a point in an unknown 2D world, as for every nspmr planner.  It
 sees what a planner sees (:class:`~nspmr.core.observation.Observation`): a
 ring of range rays and the goal's distance and bearing, never the map.
 
-Observation (a ``Dict``, every value ``float64``)
+Observation (a ``Dict``, every value ``float64``: ``docs/gym.md`` says why)
     ``ranges``: ``Box(0, d, (rays,))``, the free distance along ray ``i`` at
     angle ``2 pi i / rays`` (0 = east, counter-clockwise), capped at the
     sensor range ``d`` (``d`` means nothing seen); ``goal``: ``Box([0, 0],
     [D, 2 pi])``, the goal's distance (m) and bearing (rad, Eq. 2 of the
     paper: ``atan2`` in ``[0, 2 pi)``); ``goal_range``: ``Box(0, d, (1,))``,
     one more ray cast towards the goal, as every planner of the package gets
-    it (:attr:`~nspmr.core.observation.Observation.goal_range`: Bug2's m-line,
-    a last step onto the goal).  The robot has no heading: bearings are in the
-    world frame, like the rays.  ``D`` is the start-goal distance plus
-    ``max_steps`` moves (infinite for a suite).
-
-    Observations and continuous actions are ``float64``: a ``float32`` holds 7
-    digits, so on a map of a few hundred metres it cannot hold a position or a
-    goal distance to the goal tolerance (1e-6 m), and a planner driving the env
-    would see other numbers than in :func:`nspmr.simulate`.  A learner that
-    wants ``float32`` wraps the env in
-    ``gymnasium.wrappers.DtypeObservation(env, np.float32)``.
+    it.  Bearings are in the world frame (the robot has no heading).  ``D`` is
+    the start-goal distance plus ``max_steps`` moves (infinite for a suite).
 
 Actions
     ``action_type="lattice"`` (default): ``Discrete(8)``; action ``k`` moves
-    delta/2 (and delta/sqrt(2) diagonally) in direction ``k * 45 deg``, NSPMR's
-    Table 1 moves in the package's angle convention (``k = 0`` east, ``2``
-    north, ``4`` west, ``6`` south; Table 1's compass bearing b is
-    ``90 deg - 45 k``).  The robot stays on NSPMR's lattice of pitch delta/2
-    anchored at the start.  ``action_type="heading"``: ``Box(-1, 1, (1,))``;
-    action ``a`` moves delta/2 along the heading ``a * pi``.
-    ``action_type="move"``: ``Box(-1, 1, (2,))``; action ``(u, v)`` moves by
-    ``(u, v) * max_move`` (default ``max_move``: the sensor range, the furthest
-    a ray can vouch for), the action a planner's free-form moves need
-    (:class:`~nspmr.envs.policy.PlannerPolicy`).
-
-    The goal is usually off the lattice.  As NSPMR does, the environment
-    makes the final straight move onto the goal, whatever the action, when
-    the goal is within one move (a diagonal lattice step for lattice and
-    move actions, delta/2 for headings) and the ray towards it is free.
+    delta/2 (delta/sqrt(2) diagonally) in direction ``k * 45 deg`` (``k = 0``
+    east, ``2`` north), NSPMR's Table 1 moves on its lattice of pitch delta/2
+    anchored at the start (Table 1's compass bearing is ``90 deg - 45 k``).
+    ``"heading"``: ``Box(-1, 1, (1,))``, a move of delta/2 along the heading
+    ``a * pi``.  ``"move"``: ``Box(-1, 1, (2,))``, a move by ``(u, v) *
+    max_move`` (default: the sensor range, the furthest a ray can vouch for),
+    the free-form moves of :class:`~nspmr.envs.policy.PlannerPolicy`.  As
+    NSPMR does, the env makes the final straight move onto the goal, whatever
+    the action, when the goal is within one move and the ray towards it is free.
 
 Episode end
-    ``terminated`` when the robot reaches the goal, collides (a move that
-    touches an obstacle, static or moving, is not made: the episode ends
-    where the robot stood) or, with odometry noise, believes it is at the
-    goal while it is not (``lost``).  ``truncated`` after
-    :data:`~nspmr.envs.MAX_EPISODE_STEPS` moves: ``gymnasium.make`` wraps the
-    env in ``TimeLimit`` (``max_episode_steps=`` of ``gymnasium.make``
-    changes it, ``docs/gym.md`` says how the default was chosen); the env
-    itself also truncates after ``max_steps`` moves (default: the
-    simulator's safety bound :func:`nspmr.default_max_steps`, far longer).
-    ``info["status"]`` says which, with the words of
-    :class:`~nspmr.core.status.Status` (``"running"`` when ``TimeLimit``
-    truncated the episode).
+    ``terminated`` when the robot reaches the goal, collides (the move that
+    would touch an obstacle is not made) or, with odometry noise, believes it
+    is at the goal while it is not (``lost``).  ``truncated`` after
+    :data:`~nspmr.envs.MAX_EPISODE_STEPS` moves (the ``TimeLimit`` of
+    ``gymnasium.make``; ``docs/gym.md`` says how it was chosen), or after the
+    env's own ``max_steps`` (default :func:`nspmr.default_max_steps`, far
+    longer).  ``info["status"]`` says which, in the words of
+    :class:`~nspmr.core.status.Status` (``"running"`` under ``TimeLimit``).
 
 Reward
-    ``-length`` of each move in metres (so an episode's return is
-    ``reach_reward - path length`` when it reaches the goal), plus
-    ``reach_reward`` (default 100) on reaching the goal and minus
-    ``collision_penalty`` (default 100) on a collision.
+    ``-length`` of each move in metres, plus ``reach_reward`` (default 100) on
+    reaching the goal, minus ``collision_penalty`` (default 100) on a collision.
 
-Seeding
-    ``reset(seed=...)`` seeds the sensor and odometry noise of the episode
-    and, for ``scenario="suite:KIND"``, which generated world (indoor, random,
-    traps, dynamic) the episode runs in.  Without noise and with a fixed
-    scenario every episode is the same.
-
-Rendering
-    ``render_mode="rgb_array"`` returns a ``render_size`` (default 256 x 256)
-    ``uint8`` RGB frame of the world, the path so far, the moving obstacles
-    and the rays (:class:`~nspmr.envs.render.Raster`: the world is rasterised
-    once, each frame drawn with numpy); ``"human"`` shows the same frames in
-    a matplotlib window (it needs an interactive matplotlib backend).
+Seeding and rendering
+    ``reset(seed=...)`` seeds the noise of the episode and, for
+    ``scenario="suite:KIND"``, the generated world (without noise, every
+    episode of a fixed scenario is the same).  ``render_mode="rgb_array"``
+    returns a ``uint8`` RGB frame (:class:`~nspmr.envs.render.Raster`),
+    ``"human"`` shows it in a matplotlib window.
 
 Motion, sensing and collision checks are the simulator's own
 (:class:`~nspmr.sim.sensing.RangeSensor`, the world's ``collides`` over the
@@ -85,7 +58,7 @@ from __future__ import annotations
 import math
 import os
 from dataclasses import replace
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import gymnasium as gym
 import numpy as np
@@ -106,6 +79,12 @@ from nspmr.sim.noise import Noise, NoiseModel, parse_noise
 from nspmr.sim.sensing import RangeSensor
 from nspmr.sim.simulator import DEFAULT_GOAL_TOLERANCE, NOISY_GOAL_TOLERANCE
 
+if TYPE_CHECKING:                               # drawn only when rendering: imported there
+    from matplotlib.figure import Figure
+    from matplotlib.image import AxesImage
+
+    from nspmr.envs.render import Raster
+
 ACTION_TYPES = ("lattice", "heading", "move")
 _EPS = 1e-9
 #: the source named by the env's errors
@@ -115,8 +94,12 @@ MAX_REWARD = 1e12
 
 
 def _check_args(*, action_type, render_mode, max_steps, sensor_range, rays, step,
-                goal_tolerance, reach_reward, collision_penalty) -> None:
-    """Every argument checked like the command line's flags: :class:`InputError` naming it."""
+                goal_tolerance, reach_reward, collision_penalty, max_move,
+                render_size) -> tuple[int, int]:
+    """Every argument checked like the command line's flags: :class:`InputError` naming it.
+
+    Returns the frame's size, ``(width, height)``.
+    """
     if action_type not in ACTION_TYPES:
         raise InputError(SOURCE, "action_type", f"must be one of {', '.join(ACTION_TYPES)}, "
                          f"got {checks.echo(action_type)}")
@@ -135,6 +118,41 @@ def _check_args(*, action_type, render_mode, max_steps, sensor_range, rays, step
                           error=InputError)
     for key, v in (("reach_reward", reach_reward), ("collision_penalty", collision_penalty)):
         checks.number(v, SOURCE, key, lo=-MAX_REWARD, hi=MAX_REWARD, error=InputError)
+    if max_move is not None:
+        checks.number(max_move, SOURCE, "max_move", lo=0.0, lo_open=True,
+                      hi=MAX_SENSOR_RANGE, error=InputError)
+    size = (render_size, render_size) if isinstance(render_size, int) else render_size
+    if not (isinstance(size, (tuple, list)) and len(size) == 2 and all(
+            isinstance(v, int) and not isinstance(v, bool) and 16 <= v <= 4096
+            for v in size)):
+        raise InputError(SOURCE, "render_size", "must be a number of pixels (16 to 4096) "
+                         f"or (width, height), got {checks.echo(render_size)}")
+    return (size[0], size[1])
+
+
+def _first_scenario(scenario: str | os.PathLike | Scenario,
+                    load: dict[str, Any]) -> tuple[Scenario, str | None]:
+    """The scenario of the first episode, and the suite that makes a world per reset (or None)."""
+    if isinstance(scenario, Scenario):
+        check_built(scenario, SOURCE)
+        return scenario, None
+    if isinstance(scenario, str) and scenario.startswith("suite:"):
+        kind = scenario.split(":", 1)[1]
+        if kind not in SUITES:
+            raise InputError(SOURCE, "scenario", f"unknown suite {kind!r} (suites: "
+                             f"{', '.join(SUITES)})")
+        return SUITES[kind](0), kind
+    return load_scenario(scenario, **load), None
+
+
+def _noise_arg(noise: Noise | dict | str | None) -> Noise | None:
+    """The ``noise`` argument as a :class:`~nspmr.sim.noise.Noise` (None: the scenario's)."""
+    if isinstance(noise, (str, dict)):
+        return parse_noise(noise, "noise", "noise")
+    if noise is not None and not isinstance(noise, Noise):
+        raise InputError(SOURCE, "noise", "expected None, an nspmr Noise, a dict or a "
+                         f"text like 'range_sigma=0.05', got {checks.echo(noise)}")
+    return noise
 
 
 def move_target(at: tuple[float, float], u: float, v: float,
@@ -166,20 +184,11 @@ class NavigateEnv(gym.Env):
 
         Every argument is checked like the command line's flags: a bad one
         raises :class:`~nspmr.InputError` naming it."""
-        _check_args(action_type=action_type, render_mode=render_mode, max_steps=max_steps,
-                    sensor_range=sensor_range, rays=rays, step=step,
-                    goal_tolerance=goal_tolerance, reach_reward=reach_reward,
-                    collision_penalty=collision_penalty)
-        if max_move is not None:
-            checks.number(max_move, SOURCE, "max_move", lo=0.0, lo_open=True,
-                          hi=MAX_SENSOR_RANGE, error=InputError)
-        size = (render_size, render_size) if isinstance(render_size, int) else render_size
-        if not (isinstance(size, (tuple, list)) and len(size) == 2 and all(
-                isinstance(v, int) and not isinstance(v, bool) and 16 <= v <= 4096
-                for v in size)):
-            raise InputError(SOURCE, "render_size", "must be a number of pixels (16 to 4096) "
-                             f"or (width, height), got {checks.echo(render_size)}")
-        self.render_size = tuple(size)
+        self.render_size = _check_args(
+            action_type=action_type, render_mode=render_mode, max_steps=max_steps,
+            sensor_range=sensor_range, rays=rays, step=step, goal_tolerance=goal_tolerance,
+            reach_reward=reach_reward, collision_penalty=collision_penalty, max_move=max_move,
+            render_size=render_size)
         self.episode = 0                        # resets so far (a PlannerPolicy follows it)
         self.action_type = action_type
         self.render_mode = render_mode
@@ -188,25 +197,8 @@ class NavigateEnv(gym.Env):
         self._max_steps = None if max_steps is None else int(max_steps)
         self._max_move = None if max_move is None else float(max_move)
         self._overrides = {"step": step, "sensor_range": sensor_range}
-        self._suite: str | None = None
-        if isinstance(scenario, Scenario):
-            check_built(scenario, SOURCE)
-            first = scenario
-        elif isinstance(scenario, str) and scenario.startswith("suite:"):
-            kind = scenario.split(":", 1)[1]
-            if kind not in SUITES:
-                raise InputError(SOURCE, "scenario", f"unknown suite {kind!r} (suites: "
-                                 f"{', '.join(SUITES)})")
-            self._suite = kind
-            first = SUITES[kind](0)
-        else:
-            first = load_scenario(scenario, **load)
-        if isinstance(noise, (str, dict)):
-            noise = parse_noise(noise, "noise", "noise")
-        elif noise is not None and not isinstance(noise, Noise):
-            raise InputError(SOURCE, "noise", "expected None, an nspmr Noise, a dict or a "
-                             f"text like 'range_sigma=0.05', got {checks.echo(noise)}")
-        self._noise = noise
+        first, self._suite = _first_scenario(scenario, load)
+        self._noise = _noise_arg(noise)
         self._tolerance = None if goal_tolerance is None else float(goal_tolerance)
         self._set_scenario(first)
         n = int(rays) if rays is not None else (first.sensor_rays or 8)
@@ -229,8 +221,8 @@ class NavigateEnv(gym.Env):
         else:
             dim = 1 if action_type == "heading" else 2
             self.action_space = spaces.Box(-1.0, 1.0, (dim,), np.float64)
-        self._raster = None
-        self._window = None
+        self._raster: Raster | None = None
+        self._window: tuple[Figure, AxesImage] | None = None
         self._done = True
 
     # -- the world of an episode ------------------------------------------------

@@ -151,6 +151,8 @@ class PlannerPolicy:
         if action.wait:
             raise ValueError(f"{self.planner.name} asked to wait {action.wait:g} s: the env "
                              "has no wait action")
+        if action.target is None:
+            raise ValueError(f"{self.planner.name} answered an Action with no target")
         tx, ty = float(action.target[0]), float(action.target[1])
         x, y = self.position
         if self.env.action_type == "lattice":
