@@ -13,13 +13,18 @@ import bisect
 import math
 import os
 from collections.abc import Sequence
+from dataclasses import dataclass
 
 import numpy as np
 from matplotlib import animation
+from matplotlib.artist import Artist
+from matplotlib.axes import Axes
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.collections import LineCollection
 from matplotlib.figure import Figure
+from matplotlib.lines import Line2D
 from matplotlib.patches import Polygon as PolygonPatch
+from matplotlib.text import Text
 
 from nspmr.core import output
 from nspmr.core.cells import plain
@@ -49,6 +54,23 @@ def check_path(path: str) -> None:
 def _index_at(result: Result, t: float) -> int:
     times = result.times or list(range(len(result.trajectory)))
     return max(0, bisect.bisect_right(times, t) - 1)
+
+
+@dataclass
+class _Panel:
+    """One run's panel and the artists each frame redraws."""
+
+    result: Result
+    ax: Axes
+    line: Line2D                 # the trajectory so far
+    dot: Line2D                  # the robot now
+    angles: np.ndarray           # the rays drawn (at most max_rays of the ring)
+    rays: LineCollection
+    movers: list[PolygonPatch]   # the moving obstacles now
+    title: Text
+
+    def artists(self) -> list[Artist]:
+        return [self.line, self.dot, self.rays, *self.movers, self.title]
 
 
 def animate(path: str, scenario: Scenario, results: Sequence[Result], max_frames: int = 200,
@@ -81,17 +103,30 @@ def animate(path: str, scenario: Scenario, results: Sequence[Result], max_frames
         A path that cannot be written, or an ``.mp4`` without ffmpeg.
     """
     check_path(path)
-    world = scenario.world()
     end = max((r.times[-1] if r.times else len(r.trajectory) - 1) for r in results)
     steps = max(len(r.trajectory) for r in results)
     frames = max(2, min(max_frames, steps))
     clock = np.linspace(0.0, end, frames) if end > 0 else np.zeros(frames)
+    fig, canvas, panels = _layout(scenario, results, max_rays)
+    images = _frames(fig, canvas, panels, scenario, clock)
+    with output.replacing(path, "--animate") as tmp:
+        _write(tmp, images, fps)
+        size = os.path.getsize(tmp)
+    if size > MAX_BYTES and max_frames > 40:
+        return animate(path, scenario, results, max_frames=max_frames // 2, fps=fps,
+                       max_rays=max_rays)
+    return frames
+
+
+def _layout(scenario: Scenario, results: Sequence[Result],
+            max_rays: int) -> tuple[Figure, FigureCanvasAgg, list[_Panel]]:
+    """The figure (a panel per run, up to three a row, one legend below) and its panels."""
     n = len(results)
     cols = min(n, 3)
     rows = math.ceil(n / cols)
     # drawn off screen on an Agg canvas (no pyplot): the backend in use is not touched
     fig = Figure(figsize=(4.6 * cols, 4.0 * rows + 0.4), dpi=72)
-    FigureCanvasAgg(fig)
+    canvas = FigureCanvasAgg(fig)
     axes = fig.subplots(rows, cols, squeeze=False)
     panels = []
     for k, (ax, r) in enumerate(zip(axes.ravel(), results)):
@@ -109,7 +144,7 @@ def animate(path: str, scenario: Scenario, results: Sequence[Result], max_frames
         title = ax.text(0.02, 0.98, "", transform=ax.transAxes, va="top", fontsize=9,
                         bbox=dict(facecolor="white", alpha=0.8, edgecolor="none"), zorder=7)
         ax.set_title(plain(r.planner))
-        panels.append((r, line, dot, angles, rays, movers, title))
+        panels.append(_Panel(r, ax, line, dot, angles, rays, movers, title))
     for ax in axes.ravel()[n:]:
         ax.set_visible(False)
     # one legend for all panels, below them: what the markers and outlines mean
@@ -122,46 +157,48 @@ def animate(path: str, scenario: Scenario, results: Sequence[Result], max_frames
     fig.legend(handles, labels, loc="lower center", ncol=len(labels), fontsize=8,
                frameon=False)
     fig.tight_layout(rect=(0, 0.4 / (4.0 * rows + 0.4), 1, 1))
-    # everything that does not move is drawn once; each frame redraws the rest
-    # over a copy of that background (blitting)
-    canvas = fig.canvas
-    animated = [a for _, line, dot, _, rays, movers, title in panels
-                for a in (line, dot, rays, *movers, title)]
-    for a in animated:
-        a.set_animated(True)
+    return fig, canvas, panels
+
+
+def _frames(fig: Figure, canvas: FigureCanvasAgg, panels: list[_Panel], scenario: Scenario,
+            clock: np.ndarray) -> list[np.ndarray]:
+    """The RGB images of the frames at the times of ``clock``.
+
+    Everything that does not move is drawn once; each frame redraws the rest
+    over a copy of that background (blitting).
+    """
+    world = scenario.world()
+    for p in panels:
+        for a in p.artists():
+            a.set_animated(True)
     canvas.draw()
-    backgrounds = [canvas.copy_from_bbox(ax.bbox) for ax in axes.ravel()[:n]]
+    backgrounds = [canvas.copy_from_bbox(p.ax.bbox) for p in panels]
     images = []
-    for f in range(frames):
+    for f in range(len(clock)):
         t = float(clock[f])
-        for (r, line, dot, angles, rays, movers, title), ax, bg in zip(panels, axes.ravel(),
-                                                                          backgrounds):
+        for p, bg in zip(panels, backgrounds):
             canvas.restore_region(bg)
+            r = p.result
             i = _index_at(r, t)
             pts = r.trajectory[:i + 1]
-            line.set_data([p[0] for p in pts], [p[1] for p in pts])
+            p.line.set_data([q[0] for q in pts], [q[1] for q in pts])
             x, y = pts[-1]
-            dot.set_data([x], [y])
-            c, si = np.cos(angles), np.sin(angles)
+            p.dot.set_data([x], [y])
+            c, si = np.cos(p.angles), np.sin(p.angles)
             dist = world.ray_distances((x, y), c, si, r.sensor.range, t)
-            rays.set_segments(np.stack([np.column_stack([np.full_like(c, x), np.full_like(c, y)]),
-                                        np.column_stack([x + dist * c, y + dist * si])], axis=1))
-            for patch, m in zip(movers, scenario.dynamic_obstacles):
+            segments = np.stack([np.column_stack([np.full_like(c, x), np.full_like(c, y)]),
+                                 np.column_stack([x + dist * c, y + dist * si])], axis=1)
+            p.rays.set_segments(list(segments))
+            for patch, m in zip(p.movers, scenario.dynamic_obstacles):
                 patch.set_xy(m.at(t))
             done = i == len(r.trajectory) - 1
-            title.set_text(plain(f"{r.planner}: t = {t:.2f} s"
-                                 + (f", {r.status.value}" if done else "")))
-            for a in (*movers, rays, line, dot, title):
-                ax.draw_artist(a)
+            p.title.set_text(plain(f"{r.planner}: t = {t:.2f} s"
+                                   + (f", {r.status.value}" if done else "")))
+            for a in (*p.movers, p.rays, p.line, p.dot, p.title):
+                p.ax.draw_artist(a)
         canvas.blit(fig.bbox)
         images.append(np.asarray(canvas.buffer_rgba())[..., :3].copy())
-    with output.replacing(path, "--animate") as tmp:
-        _write(tmp, images, fps)
-        size = os.path.getsize(tmp)
-    if size > MAX_BYTES and max_frames > 40:
-        return animate(path, scenario, results, max_frames=max_frames // 2, fps=fps,
-                       max_rays=max_rays)
-    return frames
+    return images
 
 
 def _write(path: str, images: list[np.ndarray], fps: int) -> None:

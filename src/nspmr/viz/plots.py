@@ -186,9 +186,8 @@ def plot_runs(scenario: Scenario, results: Sequence[Result], title: str | None =
         fig = ax.figure
     draw_scenario(ax, scenario, results)
     if optimum:
-        xs, ys = zip(*optimum)
         length = sum(math.dist(a, b) for a, b in zip(optimum, optimum[1:]))
-        ax.plot(xs, ys, color="black", linestyle=(0, (4, 3)), linewidth=0.9, zorder=2,
+        ax.plot([p[0] for p in optimum], [p[1] for p in optimum], color="black", linestyle=(0, (4, 3)), linewidth=0.9, zorder=2,
                 label=f"shortest path: {length:.2f} m")
     kinds = []
     for i, r in enumerate(results):
