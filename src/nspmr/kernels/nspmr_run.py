@@ -10,6 +10,7 @@ demands the readable loop's result, bit for bit).
 from __future__ import annotations
 
 import os
+from typing import Any
 
 import numpy as np
 from numba import njit
@@ -146,13 +147,16 @@ def _flush_stale_cache() -> None:
     numba keys a cached function on its own source file only, so an edit of
     the twin or of a world kernel would otherwise leave a stale loop behind.
     """
+    # numba's private cache object (no public interface exists); Any, as numba has no types
+    cache: Any = getattr(run_loop, "_cache", None)
     try:
-        index = run_loop._cache._cache_file._index_path
+        index = cache._cache_file._index_path
         if not os.path.exists(index):
             return
-        newest = max(os.path.getmtime(m.__file__) for m in (twin, pk, gk))
+        newest = max((os.path.getmtime(f) for m in (twin, pk, gk) if (f := m.__file__)),
+                     default=0.0)
         if newest > os.path.getmtime(index):
-            run_loop._cache.flush()
+            cache.flush()
     except (AttributeError, OSError):   # another numba: keep its own cache logic
         pass
 

@@ -152,7 +152,7 @@ def _parse_value(planner: str, cls: type[Planner], key: str, text: str, where: s
     try:
         value = float(text)
     except ValueError:
-        if kind is None:
+        if spec is None:                         # an undeclared option: the text as it is
             return text
         raise OptionError(planner, key, f"must be a number ({spec.describe()}), got {text!r}"
                           f"{where}") from None

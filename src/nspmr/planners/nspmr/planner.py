@@ -213,7 +213,7 @@ class NSPMR(Planner):
         self.last_time = obs.time
         avoid = 0
         if self.caution is not None:
-            look = self._look_twice(obs)
+            look = self._look_twice(obs, self.caution)
             if isinstance(look, Action):
                 return look
             avoid = look
@@ -248,10 +248,11 @@ class NSPMR(Planner):
         self.counts["step_backs"] += 1
         return Action.move_to(self.point(back))
 
-    def _look_twice(self, obs: Observation) -> Action | int:
-        """Caution in a changing world: a wait, or the directions to avoid now."""
+    def _look_twice(self, obs: Observation, caution: float) -> Action | int:
+        """Caution (``caution`` metres) in a changing world: a wait, or the directions to
+        avoid now."""
         ranges = obs.ranges
-        if float(ranges.min()) >= self.caution:
+        if float(ranges.min()) >= caution:
             self.look = None
             return 0
         if self.look is None or self.look[0] != self.node:
