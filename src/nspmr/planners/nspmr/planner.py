@@ -46,20 +46,17 @@ Where the paper is silent or inconsistent, this module decides as follows
 * The goal is usually off the lattice: when it lies within one diagonal step
   and the ray towards it is free, the robot moves straight onto it.
 
-Changing worlds (``forget_after``, off by default, so the planner above is
-the paper's).  The paper says NSPMR works "in static and dynamic
-environments" but never says how its memory ages.  With ``forget_after`` = T
-seconds: when the search is exhausted the robot waits T, forgets every rule
-II and III mark and searches again from where it stands (a dead point may
-have opened), giving up after ``retries`` searches (``gave_up``: in a changing
-world an exhausted search proves nothing about later); and when something has
-moved into its way back (rule III), it waits T/10 and looks again.  Only
-used directions and dead points are remembered, never blocked directions, so
-a direction that was blocked earlier is tried again as soon as it is free.
-With ``caution`` = c metres: whenever an obstacle is nearer than c, the
-robot waits one step's time and senses again before it moves; rays whose
-readings shrank meanwhile (something is closing in), and their neighbours,
-are left out of that move, so a moving obstacle is not met head on.
+Changing worlds (both off by default, so the planner above is the paper's,
+which says NSPMR works "in static and dynamic environments" but never how its
+memory ages).  ``forget_after`` = T seconds: when the search is exhausted the
+robot waits T, forgets every rule II and III mark and searches again from
+where it stands (a dead point may have opened), giving up after ``retries``
+searches (``gave_up``: there, an exhausted search proves nothing about later);
+something in its way back (rule III) makes it wait T/10 and look again.
+Blocked directions are never remembered, so one is tried again once free.
+``caution`` = c metres: with an obstacle nearer than c, the robot waits one
+step's time and senses again; rays whose readings shrank meanwhile (something
+closing in), and their neighbours, are left out of that move.
 """
 
 from __future__ import annotations
