@@ -206,3 +206,41 @@ def test_the_grammar_parser_refuses_what_the_grammar_does_not_allow(db):
                    good.replace("\n.\n", "\n", 1)):
         with pytest.raises(AssertionError):
             parse_ompl_log(broken)
+
+
+def test_ompl_logs_of_one_database_share_the_world_enum(tmp_path):
+    """The script keeps the first enum of each name in a database: the logs of two
+    experiments over different worlds must list the same worlds, so that each run's
+    index names its own world however the logs are combined."""
+    from nspmr.evaluation.ompl_log import log_text
+
+    path = str(tmp_path / "two.sqlite")
+    config = [nspmr.PlannerConfig.parse("bug2")]
+    for name, world in (("a", "paper-1"), ("b", "walled-goal")):
+        tasks = b.make_tasks(b.scenario_tasks(world), config, [None], None, [None], 1)
+        b.bench(path, tasks, name=name, workers=1, progress=False)
+    logs = {name: parse_ompl_log(log_text(path, name)) for name in ("a", "b")}
+    assert logs["a"]["enums"]["world"] == logs["b"]["enums"]["world"] == [
+        "paper-1", "walled-goal"]
+    for name, world in (("a", "paper-1"), ("b", "walled-goal")):
+        (run,) = logs[name]["planners"]["bug2"]["runs"]
+        assert logs[name]["enums"]["world"][int(run["world"])] == world
+
+
+def test_ompl_log_setup_never_ends_early(db, tmp_path):
+    """A stored command that starts like the end of the setup block (``|>>>``) is written
+    so that the block still ends where the log ends it."""
+    import shutil
+    import sqlite3
+
+    from nspmr.evaluation.ompl_log import log_text
+
+    path = str(tmp_path / "odd.sqlite")
+    shutil.copy(db, path)
+    conn = sqlite3.connect(path)
+    with conn:
+        conn.execute("UPDATE experiments SET command = '|>>> 5 planners'")
+    conn.close()
+    log = parse_ompl_log(log_text(path))
+    assert log["setup"][1] == "command: |>>> 5 planners"
+    assert set(log["planners"]) == {"bug2", "nspmr-m"}

@@ -29,7 +29,11 @@ bench database in that grammar:
 ``ENUM`` is the type OMPL's own ``Benchmark`` writes for its ``status``
 property (the EBNF lists only ``BOOLEAN``, ``INTEGER`` and ``REAL``); the
 script stores the enum's values in its ``enums`` table and plots the property
-as stacked bars.
+as stacked bars.  It stores an enum only under a name it has not met, so
+logs read into one database must agree on their enums: the ``world`` enum
+lists the worlds of every experiment of the bench database, and the logs of
+one database combine (logs of other databases, or OMPL's own, whose
+``status`` lists other values, go in a database of their own).
 """
 
 from __future__ import annotations
@@ -86,8 +90,11 @@ def _value(v) -> str:
     return repr(f)
 
 
-def _one_line(text: str) -> str:
-    return " ".join(str(text).split())
+def _setup_line(text: str) -> str:
+    """One line of the setup block, never one that ends it (the script ends the block at
+    the first line that starts with ``|>>>``)."""
+    line = " ".join(str(text).split())
+    return "command: " + line if line.startswith(("|>>>", "<<<|")) else line
 
 
 def log_text(db: str, name: str | None = None) -> str:
@@ -116,10 +123,13 @@ def log_text(db: str, name: str | None = None) -> str:
         raise DatabaseError(db, "--name", "an OMPL log holds one experiment; choose one of "
                             + ", ".join(e["name"] for e in exps))
     exp = exps[0]
-    rows = [dict(zip(CSV_COLUMNS, r)) for r in run_rows(db, exp["name"])]
+    every = [dict(zip(CSV_COLUMNS, r)) for r in run_rows(db)]
+    rows = [r for r in every if r["experiment"] == exp["name"]]
     if not rows:
         raise DatabaseError(db, "--name", f"experiment {exp['name']!r} has no runs")
-    worlds = sorted({r["map"] for r in rows})
+    # the worlds of every experiment of the database: the script keeps the first enum of a
+    # name that it meets, so the logs of one database must share one world enum
+    worlds = sorted({r["map"] for r in every})
     planners: dict[str, list[dict]] = {}
     for r in rows:
         planners.setdefault(r["config"], []).append(r)
@@ -130,7 +140,7 @@ def log_text(db: str, name: str | None = None) -> str:
            f"Starting at {_word(exp['created_at'])}",
            "<<<|",
            f"nspmr bench experiment {exp['name']!r}, created by nspmr {exp['nspmr_version']}",
-           _one_line(exp["command"]),
+           _setup_line(exp["command"]),
            "|>>>",
            "0 is the random seed",
            "0.0 seconds per run",
