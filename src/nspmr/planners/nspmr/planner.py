@@ -46,20 +46,17 @@ Where the paper is silent or inconsistent, this module decides as follows
 * The goal is usually off the lattice: when it lies within one diagonal step
   and the ray towards it is free, the robot moves straight onto it.
 
-Changing worlds (``forget_after``, off by default, so the planner above is
-the paper's).  The paper says NSPMR works "in static and dynamic
-environments" but never says how its memory ages.  With ``forget_after`` = T
-seconds: when the search is exhausted the robot waits T, forgets every rule
-II and III mark and searches again from where it stands (a dead point may
-have opened), giving up after ``retries`` searches (``gave_up``: in a changing
-world an exhausted search proves nothing about later); and when something has
-moved into its way back (rule III), it waits T/10 and looks again.  Only
-used directions and dead points are remembered, never blocked directions, so
-a direction that was blocked earlier is tried again as soon as it is free.
-With ``caution`` = c metres: whenever an obstacle is nearer than c, the
-robot waits one step's time and senses again before it moves; rays whose
-readings shrank meanwhile (something is closing in), and their neighbours,
-are left out of that move, so a moving obstacle is not met head on.
+Changing worlds (both off by default, so the planner above is the paper's,
+which says NSPMR works "in static and dynamic environments" but never how its
+memory ages).  ``forget_after`` = T seconds: when the search is exhausted the
+robot waits T, forgets every rule II and III mark and searches again from
+where it stands (a dead point may have opened), giving up after ``retries``
+searches (``gave_up``: there, an exhausted search proves nothing about later);
+something in its way back (rule III) makes it wait T/10 and look again.
+Blocked directions are never remembered, so one is tried again once free.
+``caution`` = c metres: with an obstacle nearer than c, the robot waits one
+step's time and senses again; rays whose readings shrank meanwhile (something
+closing in), and their neighbours, are left out of that move.
 """
 
 from __future__ import annotations
@@ -213,7 +210,7 @@ class NSPMR(Planner):
         self.last_time = obs.time
         avoid = 0
         if self.caution is not None:
-            look = self._look_twice(obs)
+            look = self._look_twice(obs, self.caution)
             if isinstance(look, Action):
                 return look
             avoid = look
@@ -248,10 +245,11 @@ class NSPMR(Planner):
         self.counts["step_backs"] += 1
         return Action.move_to(self.point(back))
 
-    def _look_twice(self, obs: Observation) -> Action | int:
-        """Caution in a changing world: a wait, or the directions to avoid now."""
+    def _look_twice(self, obs: Observation, caution: float) -> Action | int:
+        """Caution (``caution`` metres) in a changing world: a wait, or the directions to
+        avoid now."""
         ranges = obs.ranges
-        if float(ranges.min()) >= self.caution:
+        if float(ranges.min()) >= caution:
             self.look = None
             return 0
         if self.look is None or self.look[0] != self.node:
