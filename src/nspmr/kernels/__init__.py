@@ -28,7 +28,14 @@ Compiling, and loading a compilation from numba's cache, is guarded
 * SIGINT and SIGTERM are held back while numba compiles and delivered the
   moment it is done.  A signal landing inside numba's code generation
   (llvmlite's ctypes callbacks ignore the exception and leave a broken
-  function behind) otherwise ends the process with a segmentation fault;
+  function behind) otherwise ends the process with a segmentation fault, or
+  is swallowed as "Exception ignored" and the command goes on.  Blocking the
+  signals in the main thread is not enough: the kernel then delivers a
+  process-directed signal to another thread (numpy's BLAS pool), whose C
+  handler marks it pending, and the main thread runs the Python handler at
+  its next bytecode, which may be in such a callback.  So while held, the
+  Python-level handlers are replaced by one that only records the signal,
+  and the recorded signal goes to the saved handler when the hold ends;
 * the time it takes is summed (:func:`compile_seconds`), so that the
   simulator can leave it out of a run's planning time: compilation is a
   one-time set-up, not planning.
@@ -42,7 +49,9 @@ import signal
 import sys
 import threading
 import time
-from types import ModuleType
+from collections.abc import Callable
+from types import FrameType, ModuleType
+from typing import Any
 
 #: roughly how long each module takes to compile from cold on one core (seconds)
 COMPILE_S = {"rays": 4, "grid": 3, "ring": 6, "nspmr": 8, "nspmr_run": 20, "visibility": 4,
@@ -50,8 +59,18 @@ COMPILE_S = {"rays": 4, "grid": 3, "ring": 6, "nspmr": 8, "nspmr_run": 20, "visi
              "search_lattice": 8, "search_floor": 1}
 
 _LOADED: dict[str, ModuleType] = {}
-_HELD = {signal.SIGINT, signal.SIGTERM}
+_HELD = (signal.SIGINT, signal.SIGTERM)
 _depth = 0          # nested holds (a kernel call that compiles holds twice)
+#: what ``signal.signal`` returns: a Python handler, SIG_DFL or SIG_IGN
+_Handler = Callable[[int, FrameType | None], Any] | int | signal.Handlers
+_saved: dict[int, _Handler] = {}     # the handlers a hold replaced
+_pending: list[int] = []                    # the signals that came while held
+
+
+def _record(signum: int, frame: FrameType | None) -> None:
+    """The Python handler while held: note the signal, raise nothing (it may run in a callback)."""
+    if signum not in _pending:
+        _pending.append(signum)
 
 
 def _hold() -> bool:
@@ -61,14 +80,35 @@ def _hold() -> bool:
     _depth += 1
     if _depth == 1:
         signal.pthread_sigmask(signal.SIG_BLOCK, _HELD)
+        for sig in _HELD:
+            if signal.getsignal(sig) is not None:      # None: not installed from Python
+                _saved[sig] = signal.signal(sig, _record)
     return True
 
 
 def _release() -> None:
     global _depth
     _depth -= 1
-    if _depth == 0:
-        signal.pthread_sigmask(signal.SIG_UNBLOCK, _HELD)   # pending signals land now
+    if _depth:
+        return
+    # unblocked, a signal pending on this thread is marked for Python, and signal.signal
+    # runs the marked handlers (still _record) before it restores each saved one
+    signal.pthread_sigmask(signal.SIG_UNBLOCK, _HELD)
+    for sig, handler in _saved.items():
+        signal.signal(sig, handler)
+    _saved.clear()
+    if _pending:
+        _deliver(_pending[0])
+
+
+def _deliver(sig: int) -> None:
+    """Hand a signal that came while held to its handler, now that the hold is over."""
+    _pending.clear()
+    handler = signal.getsignal(sig)
+    if callable(handler):
+        handler(sig, None)          # KeyboardInterrupt (or the CLI's Terminated) from here
+    elif handler == signal.SIG_DFL:
+        signal.raise_signal(sig)
 
 
 class _CompileGuard:
