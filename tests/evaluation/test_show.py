@@ -148,3 +148,29 @@ def test_show_draws_a_body_as_run_draws_it(tmp_path, capsys):
     assert "robot radius  0.3 m" in capsys.readouterr().out
     assert main(["run", "paper-1", "-p", "bug2", "--radius", "0.3", "--plot", str(ran)]) == 0
     assert shown.read_bytes() == ran.read_bytes()
+
+
+METRIC_LINES = ("  travel time ", "  clearance ", "  smoothness ")
+
+
+def test_show_prints_the_runs_metrics_as_run_does(db, capsys):
+    """Issue 22: travel time, clearance min/mean, smoothness and sharp turns, the lines
+    'nspmr run' prints, and in --json the values the bench stored."""
+    ids = run_ids(db)
+    for planner in ("nspmr", "bug2"):
+        run_id = ids[("paper-1", planner)]
+        assert main(["show", db, str(run_id)]) == 0
+        shown = [ln for ln in capsys.readouterr().out.splitlines() if ln.startswith(METRIC_LINES)]
+        assert main(["run", "paper-1", "-p", planner]) == 0
+        ran = [ln for ln in capsys.readouterr().out.splitlines() if ln.startswith(METRIC_LINES)]
+        assert len(shown) == 3 and shown == ran, (shown, ran)
+        assert main(["show", db, str(run_id), "--json"]) == 0
+        d = json.loads(capsys.readouterr().out)
+        with sqlite3.connect(db) as c:
+            stored = c.execute("SELECT clearance_min_m, clearance_mean_m, heading_change_per_m, "
+                               "sharp_turns, travel_time_s FROM runs WHERE id = ?",
+                               (run_id,)).fetchone()
+        got = (d["clearance_min_m"], d["clearance_mean_m"], d["heading_change_per_m"],
+               d["sharp_turns"], d["travel_time_s"])
+        assert got == pytest.approx(stored, rel=1e-12), (got, stored)
+        assert d["clearance_min_m"] > 0 and d["sharp_turns"] >= 0

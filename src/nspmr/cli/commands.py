@@ -390,13 +390,18 @@ def _cmd_show(args) -> int:
         opt = _optimum(scen, args)      # drawn as 'nspmr run --plot' draws it
         save_runs(args.plot, scen, [r], optimum=opt.points if opt.reachable else None)
         _note(args, f"wrote {args.plot}")
+    quality = path_metrics(scen, r)     # from the stored (whole) trajectory, as 'run' does
     if args.json:
         d = r.to_dict()
         d["run_id"] = args.run_id
+        d.update(quality.row())
         print(json.dumps(d))
     else:
         print(f"run {args.run_id}: {r.planner} on {r.scenario}: {r.status}")
         print(f"  path length   {r.path_length:.3f} m")
+        if r.travel_time_s is not None:
+            print(f"  travel time   {r.travel_time_s:.3f} s at {r.speed:g} m/s")
+        _print_quality(quality)
         print(f"  steps         {r.steps} ({len(r.trajectory)} points stored)")
         _print_provenance(r, scen)
     return 0
