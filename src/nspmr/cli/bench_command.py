@@ -119,34 +119,43 @@ def by_status(db: str, name: str) -> dict[str, int]:
 
 
 def run(args) -> int:
-    """The ``bench`` command: exit 0 when the sweep is done, 130 when interrupted."""
+    """The ``bench`` command: exit 0 when the sweep is done, 130 when interrupted (143:
+    terminated), then saying how many runs are stored and that the same command resumes."""
     from nspmr.evaluation import bench as b
 
     tasks = _tasks(args, b)
     b.Store(args.db).close()                 # check the database before any work
+    ran = {"n": 0}
+    try:
+        return _sweep(args, b, tasks, ran)
+    except KeyboardInterrupt as e:            # Ctrl-C, or SIGTERM (the CLI's Terminated)
+        from nspmr.cli import Terminated
+
+        term = isinstance(e, Terminated)
+        total = sum(by_status(args.db, args.name).values())
+        print(f"{'terminated' if term else 'interrupted'}: {_plural(total, 'run')} of "
+              f"experiment {json.dumps(args.name)} stored in {args.db} ({ran['n']:,} by this "
+              "command); run the same command to resume", file=sys.stderr)
+        return 143 if term else 130
+
+
+def _sweep(args, b, tasks: list, ran: dict[str, int]) -> int:
+    """The header, the sweep and the closing lines (``ran['n']`` counts the runs stored)."""
     out = sys.stderr if args.json else sys.stdout
     if not args.quiet:
         print(header(tasks, args.name, args.db), file=out, flush=True)
     # a bar only where someone watches it: on a terminal, without -q
     progress = not (args.no_progress or args.quiet) and sys.stderr.isatty()
-    ran = {"n": 0}
 
     def stored(task, row) -> None:
         ran["n"] += 1
         log.debug("stored: %s on %s: %s", task.config, task.case.map, row.get("status"))
 
     log.info("%d tasks for experiment %r in %s", len(tasks), args.name, args.db)
-    try:
-        counts = b.bench(args.db, tasks, name=args.name, workers=args.workers, dask=args.dask,
-                         command="nspmr " + " ".join(getattr(args, "argv", sys.argv[1:])),
-                         progress=progress, keep_timeouts=args.keep_timeouts, on_result=stored,
-                         extend=args.extend, rerun_changed=args.rerun_changed)
-    except KeyboardInterrupt:
-        total = sum(by_status(args.db, args.name).values())
-        print(f"interrupted: {_plural(total, 'run')} of experiment {json.dumps(args.name)} "
-              f"stored in {args.db} ({ran['n']:,} by this command); run the same command to "
-              "resume", file=sys.stderr)
-        return 130
+    counts = b.bench(args.db, tasks, name=args.name, workers=args.workers, dask=args.dask,
+                     command="nspmr " + " ".join(getattr(args, "argv", sys.argv[1:])),
+                     progress=progress, keep_timeouts=args.keep_timeouts, on_result=stored,
+                     extend=args.extend, rerun_changed=args.rerun_changed)
     statuses = by_status(args.db, args.name)
     if args.json:
         print(json.dumps({"experiment": args.name, "db": args.db, **counts.as_dict(),
