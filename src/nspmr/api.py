@@ -260,7 +260,8 @@ def default_max_steps(scenario: Scenario) -> int:
     return int(min(MAX_STEPS_CAP, math.ceil(MOVES_PER_LATTICE_POINT * points) + 10_000))
 
 
-def simulate(scenario: Scenario | str | os.PathLike, planner: str | Planner = "nspmr",
+def simulate(scenario: Scenario | str | os.PathLike,
+             planner: str | PlannerConfig | Planner = "nspmr",
              sensor_range: float | None = None, step: float | None = None,
              max_steps: int | None = None, noise: Noise | None = None,
              goal_tolerance: float | None = None, timeout: float | None = None,

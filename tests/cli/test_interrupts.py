@@ -5,7 +5,8 @@ each get SIGINT at 20 seeded moments, spread from nspmr's first line (see
 :func:`started`) to well inside the command's work, so that signals land in imports, in world
 building, in numba's compiler or cache loading, in the compiled NSPMR loop, in
 worker processes' start and in the database's writes.  Every interrupted
-``bench`` is then resumed with the same command, and its database must pass
+``bench`` (half of its moments counted from its first stored run, so that they
+land in the sweep's writes) is then resumed with the same command, and its database must pass
 ``PRAGMA integrity_check`` and hold exactly the runs of an uninterrupted
 reference (none lost, none twice, no claim left).  SIGTERM gets 3 moments per
 command.  The trials run a few at a time (a process that is slower because its
@@ -22,7 +23,9 @@ import sqlite3
 import subprocess
 import sys
 import time
+from collections.abc import Callable
 from concurrent.futures import ThreadPoolExecutor
+from contextlib import closing
 
 import pytest
 
@@ -33,15 +36,15 @@ pytestmark = pytest.mark.skipif(not os.path.exists(NSPMR),
 # a long run of the compiled loop (about 400,000 steps)
 LONG_RUN = [NSPMR, "run", "office", "-p", "nspmr", "--sensor-range", "10"]
 LONG_COMPARE = [NSPMR, "compare", "office", "-p", "nspmr,bug2", "--sensor-range", "10"]
-# 60 short runs in one worker process: a few seconds, most of it in the sweep
-BENCH = [NSPMR, "bench", "--suite", "random:30:5", "-p", "nspmr,bug2", "--workers", "1",
+# 20 short runs in one worker process: a few seconds
+BENCH = [NSPMR, "bench", "--suite", "random:10:5", "-p", "nspmr,bug2", "--workers", "1",
          "--no-progress"]
 #: the latest moment (s) per command: well inside the work of run, compare and reproduce
 #: (each takes far longer); bench's and show's are measured on their reference runs, so
 #: that on a loaded machine the moments still spread over the whole command
 SPAN = {"run": 3.0, "compare": 3.0, "bench": None, "reproduce": 3.0, "show": None}
-#: half of bench's moments are counted from its header (the sweep), half from its start
-ANCHOR = {"bench": "bench \"bench\": "}
+#: half of bench's moments are counted from its start, half from its first stored run
+ANCHORED = ("bench",)
 #: what standard output holds when the command finished before the signal
 FINISHED = {"run": "  planning time ", "compare": "nspmr", "bench": "done: ",
             "reproduce": "report.md", "show": "  smoothness "}
@@ -70,23 +73,34 @@ def started(p: subprocess.Popen) -> None:
         time.sleep(0.002)
 
 
-def reached(p: subprocess.Popen, out_path: str, anchor: str | None) -> None:
-    """Wait until ``anchor`` is on the command's standard output (None: nspmr's first line)."""
+def stored_a_run(db: str) -> Callable[[], bool]:
+    """Whether the bench writing ``db`` has stored a run (read beside it: the file is in WAL
+    mode, where a reader never blocks the writer)."""
+    def check() -> bool:
+        if not os.path.exists(db):
+            return False
+        try:
+            with closing(sqlite3.connect(f"file:{db}?mode=ro", uri=True, timeout=0.1)) as c:
+                return c.execute("SELECT count(*) FROM runs").fetchone()[0] > 0
+        except sqlite3.Error:           # no table yet, or busy
+            return False
+    return check
+
+
+def reached(p: subprocess.Popen, anchor: Callable[[], bool] | None) -> None:
+    """Wait until nspmr's first line has run and then until ``anchor()`` holds (if given)."""
     started(p)
-    while anchor is not None and p.poll() is None:
-        with open(out_path) as f:
-            if anchor in f.read():
-                return
-        time.sleep(0.005)
+    while anchor is not None and p.poll() is None and not anchor():
+        time.sleep(0.01)
 
 
 def interrupt(cmd: list[str], after: float, sig: int, out_path: str,
-              anchor: str | None = None) -> tuple[int, str, str]:
+              anchor: Callable[[], bool] | None = None) -> tuple[int, str, str]:
     """Start ``cmd`` (stdout to ``out_path``), send ``sig`` ``after`` seconds past ``anchor``
     (see :func:`reached`); (exit code, stdout, stderr)."""
     with open(out_path, "w") as out_file:
         p = subprocess.Popen(cmd, stdout=out_file, stderr=subprocess.PIPE, text=True)
-    reached(p, out_path, anchor)
+    reached(p, anchor)
     time.sleep(after)
     p.send_signal(sig)
     try:
@@ -127,17 +141,18 @@ def reference(tmp_path_factory) -> tuple[str, list[tuple[int, str]], dict[str, f
     work = tmp_path_factory.mktemp("reference")
     db, out = str(work / "ref.sqlite"), str(work / "out.txt")
     spans = {}
-    for name, cmd in (("bench", BENCH + ["--db", db]), ("show", command("show", str(work), db))):
+    for name, cmd, anchor in (("bench", BENCH + ["--db", db], stored_a_run(db)),
+                              ("show", command("show", str(work), db), None)):
         t = time.perf_counter()
         with open(out, "w") as out_file:
             p = subprocess.Popen(cmd, stdout=out_file, stderr=subprocess.PIPE, text=True)
-        reached(p, out, ANCHOR.get(name))
+        reached(p, anchor)
         spans[name + " start"] = time.perf_counter() - t
         _, err = p.communicate(timeout=300)
         assert p.returncode == 0, err
         spans[name] = time.perf_counter() - t - spans[name + " start"]
     runs = runs_of(db)
-    assert len(runs) == 60 and len(set(runs)) == 60
+    assert len(runs) == 20 and len(set(runs)) == 20
     return db, runs, spans
 
 
@@ -154,7 +169,7 @@ def command(name: str, work: str, reference_db: str) -> list[str]:
     return [NSPMR, "show", reference_db, "3", "--plot", os.path.join(work, "show.png")]
 
 
-def trial(name: str, cmd: list[str], after: float, anchor: str | None, sig: int,
+def trial(name: str, cmd: list[str], after: float, anchor: Callable[[], bool] | None, sig: int,
           reference_runs, out_path: str) -> str:
     """One interrupted command, checked (and a bench resumed and checked); what happened."""
     code, line = SIGNALS[sig]
@@ -181,7 +196,7 @@ def trial(name: str, cmd: list[str], after: float, anchor: str | None, sig: int,
             stored = runs_of(db)
             assert len(set(stored)) == len(stored) and set(stored) <= set(reference_runs)
         p = subprocess.run(cmd, capture_output=True, text=True, timeout=300)
-        assert p.returncode == 0 and "60 in all" in p.stdout, (after, p.stdout, p.stderr)
+        assert p.returncode == 0 and "20 in all" in p.stdout, (after, p.stdout, p.stderr)
         assert runs_of(db) == reference_runs, after  # none lost, none twice
         with sqlite3.connect(db) as c:
             assert c.execute("SELECT count(*) FROM claims").fetchone() == (0,)
@@ -191,15 +206,16 @@ def trial(name: str, cmd: list[str], after: float, anchor: str | None, sig: int,
 def trials(name: str, sig: int, seed: int, n: int, reference, tmp_path) -> list[str]:
     ref_db, ref_runs, spans = reference
     when = [(after, None) for after in moments(seed, n, SPAN[name] or spans[name])]
-    if name in ANCHOR:                  # half from the start (to the anchor), half past it
-        when = [(after, None) for after in moments(seed, n // 2, spans[name + " start"])] + \
-               [(after, ANCHOR[name]) for after in moments(seed + 1, n - n // 2, spans[name])]
+    if name in ANCHORED:                # half from the start (to the anchor), half past it
+        when = [(after, False) for after in moments(seed, n // 2, spans[name + " start"])] + \
+               [(after, True) for after in moments(seed + 1, n - n // 2, spans[name])]
     jobs = []
-    for i, (after, anchor) in enumerate(when):
+    for i, (after, anchored) in enumerate(when):
         work = tmp_path / f"{name}-{i}"
         work.mkdir()
-        jobs.append((name, command(name, str(work), ref_db), after, anchor, sig, ref_runs,
-                     str(work / "out.txt")))
+        cmd = command(name, str(work), ref_db)
+        anchor = stored_a_run(cmd[-1]) if anchored else None
+        jobs.append((name, cmd, after, anchor, sig, ref_runs, str(work / "out.txt")))
     with ThreadPoolExecutor(CONCURRENT) as pool:
         return list(pool.map(lambda job: trial(*job), jobs))
 
@@ -211,7 +227,7 @@ def test_sigint_at_20_moments_ends_the_command_cleanly(name, reference, tmp_path
     # some benches once runs were stored
     assert sum(h.startswith("interrupted") for h in happened) >= 10, happened
     if name == "bench":
-        assert happened.count("interrupted in the sweep") >= 3, happened
+        assert happened.count("interrupted in the sweep") >= 5, happened
 
 
 @pytest.mark.parametrize("name", list(SPAN))

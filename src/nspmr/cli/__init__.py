@@ -118,6 +118,8 @@ def _silence_stdout() -> None:
     """After a failed write, point file descriptor 1 at /dev/null, so that the
     interpreter's last flush at exit cannot fail again with a second message."""
     stream = sys.__stdout__
+    if stream is None:                  # no standard output at all: nothing to flush
+        return
     try:
         fd = os.open(os.devnull, os.O_WRONLY)
         os.dup2(fd, stream.fileno())

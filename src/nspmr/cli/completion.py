@@ -31,7 +31,10 @@ def _subparsers(parser: argparse.ArgumentParser) -> dict[str, argparse.ArgumentP
 def _flags(p: argparse.ArgumentParser) -> tuple[list[str], dict[str, list[str]], list[str],
                                                  set[str]]:
     """(every flag, flag -> choices, the flags that take a value, those that take a file)."""
-    flags, choices, valued, files = [], {}, [], set()
+    flags: list[str] = []
+    choices: dict[str, list[str]] = {}
+    valued: list[str] = []
+    files: set[str] = set()
     for a in p._actions:
         if not a.option_strings:
             continue

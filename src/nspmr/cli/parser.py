@@ -6,7 +6,7 @@ import argparse
 import math
 import sys
 import textwrap
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, NoReturn
 
 from nspmr._version import __version__
 from nspmr.core import checks
@@ -104,7 +104,7 @@ class _Parser(argparse.ArgumentParser):
         k.setdefault("formatter_class", _Formatter)
         super().__init__(*a, **k)
 
-    def error(self, message: str) -> None:  # one line, exit 2
+    def error(self, message: str) -> NoReturn:  # one line, exit 2
         raise UsageError(f"{message} (see '{self.prog} --help')")
 
     def parse_known_args(self, args=None, namespace=None):

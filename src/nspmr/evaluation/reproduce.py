@@ -152,9 +152,11 @@ def report(outcomes: list[Outcome], seconds: float, workers: int) -> str:
         ours = vertices(o.result.trajectory)
         lines.append(f"* **{p}**, paper ({PAPER_TABLE4_LENGTH[p]} m): "
                      + ", ".join(f"({x:g}, {y:g})" for x, y in verts))
-        shown = ours if len(ours) <= 40 else ours[:20] + [("...", "...")] + ours[-19:]
+        shown = [f"({x}, {y})" for x, y in ours]
+        if len(shown) > 40:
+            shown = shown[:20] + ["(..., ...)"] + shown[-19:]
         lines.append(f"* **{p}**, ours ({o.result.path_length:.2f} m, {len(ours)} vertices): "
-                     + ", ".join(f"({x}, {y})" for x, y in shown))
+                     + ", ".join(shown))
     lines += ["", "## Scenario 2: the office world (Table 6, Fig. 12)", "",
               "The paper gives no coordinates for the office world of [18]; `office` is our "
               "reconstruction (see `nspmr.generate.office`), so the paper's numbers are a "
@@ -253,9 +255,9 @@ def figures(outcomes: list[Outcome], out_dir: str) -> None:
     office_best = shortest_path(office).points
     ranges = [d for d in FIG12_RANGES if ("office", f"nspmr d={d:g}") in by] or sorted(
         o.job.sensor_range for o in outcomes if o.job.sensor_range)[:3]
-    panels = [(f"NSPMR, d = {d:g} m", by.get(("office", f"nspmr d={d:g}"))) for d in ranges]
-    panels.append(("PointBug, unlimited range", by.get(("office", "pointbug unlimited"))))
-    panels = [(t, o) for t, o in panels if o is not None]
+    wanted = [(f"NSPMR, d = {d:g} m", ("office", f"nspmr d={d:g}")) for d in ranges]
+    wanted.append(("PointBug, unlimited range", ("office", "pointbug unlimited")))
+    panels = [(title, by[key]) for title, key in wanted if key in by]
     fig, axes = plt.subplots(2, 2, figsize=(16, 11))
     for ax, (title, o) in zip(axes.ravel(), panels):
         plot_runs(office, [o.result], title=f"{title}: {o.result.path_length:,.1f} m "

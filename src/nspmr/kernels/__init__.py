@@ -81,8 +81,10 @@ def _hold() -> bool:
     if _depth == 1:
         signal.pthread_sigmask(signal.SIG_BLOCK, _HELD)
         for sig in _HELD:
-            if signal.getsignal(sig) is not None:      # None: not installed from Python
-                _saved[sig] = signal.signal(sig, _record)
+            old = signal.getsignal(sig)
+            if old is not None:                         # None: not installed from Python
+                signal.signal(sig, _record)
+                _saved[sig] = old
     return True
 
 

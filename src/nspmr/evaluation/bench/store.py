@@ -37,6 +37,12 @@ from .records import TIMEOUT, version_of
 from .schema import transaction
 
 
+def _no_id(db: str) -> int:
+    """After an INSERT that wrote its row ``lastrowid`` is that row's id (never 0: ids
+    start at 1); it is None only when no row was written, which would be a bug here."""
+    raise DatabaseError(db, None, "an INSERT wrote no row (no row id)")
+
+
 def _now() -> str:
     return time.strftime("%Y-%m-%dT%H:%M:%S%z")
 
@@ -136,7 +142,7 @@ class Store:
                     "INSERT INTO experiments (name, created_at, updated_at, nspmr_version, "
                     "python, host, command) VALUES (?, ?, ?, ?, ?, ?, ?)",
                     (name, now, now, __version__, platform.python_version(),
-                     socket.gethostname(), command)).lastrowid
+                     socket.gethostname(), command)).lastrowid or _no_id(self.path)
             exp = got[0]
             c.execute("UPDATE experiments SET updated_at = ? WHERE id = ?", (now, exp))
             c.execute("INSERT INTO resumes (experiment_id, started_at, nspmr_version, host, "
@@ -271,7 +277,7 @@ class Store:
             cur = c.execute(f"INSERT OR IGNORE INTO runs ({', '.join(cols)}) "
                             f"VALUES ({', '.join('?' * len(cols))})", vals)
             if cur.rowcount == 1 and trajectory is not None:
-                _traj.write(c, cur.lastrowid, trajectory)
+                _traj.write(c, cur.lastrowid or _no_id(self.path), trajectory)
             c.execute("DELETE FROM claims WHERE experiment_id = ? AND task_key = ?",
                       (experiment_id, row["task_key"]))
         return cur.rowcount == 1

@@ -164,7 +164,9 @@ def _submit(runner, task: Task) -> int:
     allowance = deadline_after(task.timeout)
     w = task.case
     if isinstance(runner, DaskCluster) and w.kind == "movingai":
-        files = [runner.ship(w.source)] + ([] if w.cells else [runner.ship(w.scen)])
+        files = [runner.ship(w.source)]
+        if not w.cells and w.scen is not None:      # a row read on the worker: its .scen too
+            files.append(runner.ship(w.scen))
         return runner.submit(run_shipped_task, task, files, allowance=allowance)
     return runner.submit(run_task, task, allowance=allowance)
 
