@@ -13,8 +13,9 @@ import argparse
 import json
 import logging
 import sys
+from collections.abc import Callable
 
-from nspmr.cli.parser import UsageError, _configs, _positive_float
+from nspmr.cli.parser import UsageError, _configs, _nonneg_float, _positive_float
 from nspmr.planners import PLANNERS, PlannerConfig
 
 log = logging.getLogger(__name__)
@@ -55,6 +56,16 @@ def header(tasks: list, name: str, db: str) -> str:
             f"({' x '.join(parts)}) -> {db}")
 
 
+def _swept(text: str | None, parse: Callable[[str], float], flag: str) -> list[float | None]:
+    """The values of a swept ``--flag A,B,...`` (``[None]``: not given, each world's own)."""
+    if not text:
+        return [None]
+    try:
+        return [parse(v) for v in text.split(",")]
+    except argparse.ArgumentTypeError as e:
+        raise UsageError(f"{flag}: {e}") from None
+
+
 def _tasks(args, b) -> list:
 
     configs = _bench_options(args.option, _configs(args.planners))
@@ -65,19 +76,8 @@ def _tasks(args, b) -> list:
         for spec in args.noise:
             n = parse_noise(spec, spec, "--noise")
             noises.append({k: v for k, v in n.to_dict().items() if v} or None)
-    radii: list[float | None] = [None]
-    if args.radius:
-        from nspmr.cli.parser import _nonneg_float
-        try:
-            radii = [_nonneg_float("--radius")(v) for v in args.radius.split(",")]
-        except argparse.ArgumentTypeError as e:
-            raise UsageError(f"--radius: {e}") from None
-    ranges: list[float | None] = [None]
-    if args.sensor_range:
-        try:
-            ranges = [_positive_float("--sensor-range")(v) for v in args.sensor_range.split(",")]
-        except argparse.ArgumentTypeError as e:
-            raise UsageError(f"--sensor-range: {e}") from None
+    radii = _swept(args.radius, _nonneg_float("--radius"), "--radius")
+    ranges = _swept(args.sensor_range, _positive_float("--sensor-range"), "--sensor-range")
     if len(args.map) != len(args.scen):
         raise UsageError(f"--map and --scen go in pairs: got {len(args.map)} maps and "
                          f"{len(args.scen)} scenario files")

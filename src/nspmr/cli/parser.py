@@ -112,21 +112,22 @@ class _Parser(argparse.ArgumentParser):
         return super().parse_known_args(join_negative_points(args), namespace)
 
 
+def _number(text: str) -> float:
+    """``text`` as a float, or the argparse error that names what it got."""
+    try:
+        return float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number, got {checks.echo(text)}") from None
+
+
 def _positive_float(flag: str, least: float = 0.0, most: float = math.inf, unit: str = "m"):
     def parse(text: str) -> float:
-        try:
-            v = float(text)
-        except ValueError:
-            raise argparse.ArgumentTypeError(f"expected a number, got {checks.echo(text)}") from None
-        if not math.isfinite(v) or v <= 0:
-            raise argparse.ArgumentTypeError(f"must be a positive finite number, got "
-                                             f"{checks.echo(text)}")
-        if v < least:
-            raise argparse.ArgumentTypeError(f"must be at least {least:g} {unit}, got "
-                                             f"{checks.echo(text)}")
-        if v > most:
-            raise argparse.ArgumentTypeError(f"must be at most {most:g} {unit}, got "
-                                             f"{checks.echo(text)}")
+        v = _number(text)
+        for bad, what in ((not math.isfinite(v) or v <= 0, "a positive finite number"),
+                          (v < least, f"at least {least:g} {unit}"),
+                          (v > most, f"at most {most:g} {unit}")):
+            if bad:
+                raise argparse.ArgumentTypeError(f"must be {what}, got {checks.echo(text)}")
         return v
     parse.__name__ = flag
     return parse
@@ -134,13 +135,10 @@ def _positive_float(flag: str, least: float = 0.0, most: float = math.inf, unit:
 
 def _nonneg_float(flag: str):
     def parse(text: str) -> float:
-        try:
-            v = float(text)
-        except ValueError:
-            raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
+        v = _number(text)
         if not math.isfinite(v) or v < 0 or v > MAX_COORDINATE:
             raise argparse.ArgumentTypeError(f"must be zero or a positive finite number of at "
-                                             f"most {MAX_COORDINATE:g}, got {text!r}")
+                                             f"most {MAX_COORDINATE:g}, got {checks.echo(text)}")
         return v
     parse.__name__ = flag
     return parse
@@ -255,12 +253,26 @@ def _add_run_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("--goal-tolerance", type=_positive_float("--goal-tolerance"), metavar="M",
                    help="how near the goal counts as reached (default 1e-6 m; 0.25 m with "
                    "odometry noise)")
+    _add_animation_args(p)
+    _switch(p, "--json", "print JSON on stdout instead of text")
+
+
+def _add_animation_args(p: argparse.ArgumentParser) -> None:
+    """``--animate`` and ``--frames`` (run, compare, show: one animation code)."""
     p.add_argument("--animate", metavar="FILE.gif",
                    help="write an animation (.gif, or .mp4 where ffmpeg is installed)")
     p.add_argument("--frames", type=_frames_int, default=200, metavar="N",
                    help="at most N animation frames (default 200, at most 10,000); long runs "
                    "are thinned")
-    p.add_argument("--json", action="store_true", help="print JSON on stdout instead of text")
+
+
+def _switch(p: argparse.ArgumentParser, flag: str, help: str) -> None:
+    """An on/off flag (``store_true``)."""
+    p.add_argument(flag, action="store_true", help=help)
+
+
+def _add_db_arg(p: argparse.ArgumentParser) -> None:
+    p.add_argument("db", metavar="DB", help="a database written by 'nspmr bench'")
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -303,7 +315,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--radius", type=_nonneg_float("--radius"), metavar="R",
                    help="the robot's radius in metres, as for 'run': the optimum of the disc, "
                    "among obstacles grown by R (or over the cells inflated by R)")
-    p.add_argument("--json", action="store_true", help="print JSON on stdout")
+    _switch(p, "--json", "print JSON on stdout")
 
     p = sub.add_parser("scenario", help="show a scenario, or export it as a YAML file to edit",
                        description="Print a scenario (built-in or file) in the scenario file "
@@ -362,9 +374,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--radius", metavar="R[,R...]",
                    help="robot radii in metres to sweep (a round body: obstacles grow by R; "
                    "default: each world's own)")
-    p.add_argument("--no-trajectories", action="store_true",
-                   help="do not store each run's trajectory and events (stored by default, "
-                   "for 'nspmr show' and 'report --html')")
+    _switch(p, "--no-trajectories",
+            "do not store each run's trajectory and events (stored by default, "
+            "for 'nspmr show' and 'report --html')")
     p.add_argument("--limit", type=_limit_int, metavar="N",
                    help="take N rows spread evenly over each .scen file (every k-th row)")
     p.add_argument("--max-steps", type=_steps_int, metavar="N",
@@ -378,25 +390,25 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--timeout", type=_timeout("--timeout"), metavar="SECONDS",
                    help="wall-clock bound of each run, at most 10^6 s; a run stopped by it is stored with status "
                    "'timeout', reported apart, and run again on resume")
-    p.add_argument("--keep-timeouts", action="store_true",
-                   help="on resume, keep the stored 'timeout' runs instead of running them again")
-    p.add_argument("--extend", action="store_true",
-                   help="add these tasks to an existing experiment that holds other tasks "
-                   "(refused without it); each command is recorded and 'report' lists them")
-    p.add_argument("--rerun-changed", action="store_true",
-                   help="run again the stored runs of a configuration made by another nspmr, "
-                   "planner version or planner source (refused without it: they would mix)")
+    _switch(p, "--keep-timeouts",
+            "on resume, keep the stored 'timeout' runs instead of running them again")
+    _switch(p, "--extend",
+            "add these tasks to an existing experiment that holds other tasks "
+            "(refused without it); each command is recorded and 'report' lists them")
+    _switch(p, "--rerun-changed",
+            "run again the stored runs of a configuration made by another nspmr, "
+            "planner version or planner source (refused without it: they would mix)")
     p.add_argument("--workers", type=_workers_int, metavar="N",
                    help="local worker processes, or Dask LocalCluster workers, at most 1,024 "
                    "(default: the cores; never more than the runs to make or the cores)")
     p.add_argument("--dask", metavar="ADDRESS|local",
                    help="run on a Dask distributed scheduler at ADDRESS, or 'local' for a "
                    "LocalCluster on this machine (needs the [dask] extra)")
-    p.add_argument("--no-progress", action="store_true",
-                   help="no progress bar (there is none either when stderr is not a terminal)")
-    p.add_argument("--json", action="store_true",
-                   help="print a JSON summary on stdout (counts, and the experiment's runs by "
-                   "status) instead of text")
+    _switch(p, "--no-progress",
+            "no progress bar (there is none either when stderr is not a terminal)")
+    _switch(p, "--json",
+            "print a JSON summary on stdout (counts, and the experiment's runs by "
+            "status) instead of text")
 
     p = sub.add_parser("report", help="success rates and normalised lengths from a bench database",
                        description="Per planner configuration and map, and pooled over all "
@@ -407,7 +419,7 @@ def build_parser() -> argparse.ArgumentParser:
                        "and the median planning time per step. Every experiment of the "
                        "database (labelled EXPERIMENT/CONFIG when there are several), or one "
                        "with --name.")
-    p.add_argument("db", metavar="DB", help="a database written by 'nspmr bench'")
+    _add_db_arg(p)
     p.add_argument("--name", metavar="NAME", help="report only this experiment (default: all, "
                    "each labelled by its experiment when there are several)")
     p.add_argument("--out", metavar="DIR", help="write report.md, lengths.png and success.png here")
@@ -422,9 +434,9 @@ def build_parser() -> argparse.ArgumentParser:
                    help="write DIR/index.html: one self-contained page (no network needed) "
                    "with the tables, the figures, the runs filtered by map, planner and "
                    "status, and a viewer that draws the stored path of the run clicked")
-    p.add_argument("--pivot", action="store_true",
-                   help="one row per map, one column per planner: success rate / median "
-                   "length / optimum (a single run: its length / optimum, or its status)")
+    _switch(p, "--pivot",
+            "one row per map, one column per planner: success rate / median "
+            "length / optimum (a single run: its length / optimum, or its status)")
     p.add_argument("--paired", nargs=2, metavar=("A", "B"),
                    help="compare two planner configurations row by row: wins, ties (within "
                    "1 %%), losses per map and a bootstrap 95 %% interval of each median")
@@ -433,19 +445,16 @@ def build_parser() -> argparse.ArgumentParser:
                        description="Print a stored run (from its trajectory in the bench "
                        "database) and draw it exactly as 'nspmr run --plot' draws it, or "
                        "animate it; the run ids are in 'nspmr report --csv' (run_id).")
-    p.add_argument("db", metavar="DB", help="a database written by 'nspmr bench'")
+    _add_db_arg(p)
     p.add_argument("run_id", type=_run_id_int, metavar="RUN_ID", help="the run's id")
     p.add_argument("--plot", metavar="FILE.png", help="save a plot of the run")
-    p.add_argument("--animate", metavar="FILE.gif",
-                   help="write an animation (.gif, or .mp4 where ffmpeg is installed)")
-    p.add_argument("--frames", type=_frames_int, default=200, metavar="N",
-                   help="at most N animation frames (default 200, at most 10,000)")
-    p.add_argument("--json", action="store_true", help="print the run as JSON")
+    _add_animation_args(p)
+    _switch(p, "--json", "print the run as JSON")
 
     p = sub.add_parser("list", help="list the planners and the built-in scenarios",
                        description="List the planners (with their sources and options) and the "
                        "built-in scenarios.")
-    p.add_argument("--json", action="store_true", help="print JSON on stdout")
+    _switch(p, "--json", "print JSON on stdout")
 
     p = sub.add_parser("completion", help="print a shell completion script",
                        description="Print the completion script of a shell. Enable it for "
