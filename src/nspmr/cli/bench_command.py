@@ -15,7 +15,8 @@ import logging
 import sys
 from collections.abc import Callable
 
-from nspmr.cli.parser import UsageError, _configs, _nonneg_float, _positive_float
+from nspmr.cli.parser import UsageError, _configs
+from nspmr.cli.values import _nonneg_float, _positive_float
 from nspmr.planners import PLANNERS, PlannerConfig
 
 log = logging.getLogger(__name__)
