@@ -93,5 +93,7 @@ def test_a_cold_run_says_it_compiles_and_does_not_count_it_as_planning(tmp_path)
         assert "compiling the" in said and "kernels once" in said, said
         assert len(said.splitlines()) <= 3, said      # one line per kernel module at most
         assert "compiling" not in quiet, quiet
-        # cold runs spend 5-30 s compiling; what is left must be the planning itself
-        assert cold <= 3 * warm + 0.01, (planner, cold, warm)
+        # cold runs spend 5-30 s compiling; what is left must be the planning itself.  A
+        # warm run plans in milliseconds, where one preemption of a shared machine is tens
+        # of them: 0.1 s of slack, still far below any compilation
+        assert cold <= 3 * warm + 0.1, (planner, cold, warm)
