@@ -233,3 +233,29 @@ def test_sigint_at_20_moments_ends_the_command_cleanly(name, reference, tmp_path
 @pytest.mark.parametrize("name", list(SPAN))
 def test_sigterm_ends_the_command_cleanly(name, reference, tmp_path):
     trials(name, signal.SIGTERM, 8, 3, reference, tmp_path)
+
+
+def _wrapped(stop: KeyboardInterrupt):
+    def command(args) -> int:
+        try:
+            raise stop
+        except KeyboardInterrupt as e:      # as Python 3.11 wraps one in __set_name__
+            raise RuntimeError("Error calling __set_name__ on 'cached_property'") from e
+    return command
+
+
+@pytest.mark.parametrize("make,code,line", [(KeyboardInterrupt, 130, "interrupted"),
+                                            ("Terminated", 143, "terminated")])
+def test_an_interrupt_another_error_wraps_is_an_interrupt(make, code, line, monkeypatch,
+                                                          capsys):
+    """An error whose cause is a Ctrl-C (a signal landing in a class body's __set_name__
+    while matplotlib imports) ends with the interrupt's one line, not an internal error."""
+    import nspmr.cli as cli
+    from nspmr.cli.commands import COMMANDS
+
+    stop = cli.Terminated() if make == "Terminated" else make()
+    monkeypatch.setattr(sys, "unraisablehook", sys.unraisablehook)   # _quiet_exit sets it
+    monkeypatch.setitem(COMMANDS, "list", _wrapped(stop))
+    assert cli.main(["list"]) == code
+    assert capsys.readouterr().err.splitlines() == [line]
+    assert cli.interrupt_of(RuntimeError("no")) is None

@@ -64,6 +64,32 @@ def _terminate(signum, frame) -> None:
     raise Terminated()
 
 
+def interrupt_of(e: BaseException) -> KeyboardInterrupt | None:
+    """The Ctrl-C (or SIGTERM) behind ``e``: ``e`` itself, or one in its chain of causes.
+
+    Python wraps an exception raised where it cannot pass through, e.g. a
+    KeyboardInterrupt landing in a class body's ``__set_name__`` (Python 3.11:
+    "RuntimeError: Error calling __set_name__", with the interrupt as its cause,
+    seen while matplotlib imports pyparsing); such an error is the interrupt.
+    """
+    seen: set[int] = set()
+    cur: BaseException | None = e
+    while cur is not None and id(cur) not in seen:
+        if isinstance(cur, KeyboardInterrupt):
+            return cur
+        seen.add(id(cur))
+        cur = cur.__cause__ or cur.__context__
+    return None
+
+
+def _stopped(e: KeyboardInterrupt) -> int:
+    """The one line and the exit code of an interrupted (130) or terminated (143) command."""
+    _quiet_exit()
+    term = isinstance(e, Terminated)
+    print("terminated" if term else "interrupted", file=sys.stderr)
+    return 143 if term else 130
+
+
 def entry() -> None:
     """The ``nspmr`` command: :func:`main`, then an exit that a late Ctrl-C cannot turn
     into a traceback (the work is done and its output written)."""
@@ -185,15 +211,12 @@ def _main(argv: Sequence[str] | None) -> int:
         return 2
     except StdoutError:
         raise
-    except Terminated:
-        _quiet_exit()
-        print("terminated", file=sys.stderr)
-        return 143
-    except KeyboardInterrupt:
-        _quiet_exit()
-        print("interrupted", file=sys.stderr)
-        return 130
-    except Exception:                         # not bad input: a bug, shown as one
+    except KeyboardInterrupt as e:            # Ctrl-C, or SIGTERM (Terminated)
+        return _stopped(e)
+    except Exception as e:                    # not bad input: a bug, shown as one
+        stop = interrupt_of(e)                # unless it is an interrupt another error wraps
+        if stop is not None:
+            return _stopped(stop)
         traceback.print_exc()
         print(f"nspmr {__version__}: internal error (a bug, not bad input); {REPORT}",
               file=sys.stderr)

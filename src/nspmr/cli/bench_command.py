@@ -127,12 +127,15 @@ def run(args) -> int:
     tasks = _tasks(args, b)
     b.Store(args.db).close()                 # check the database before any work
     ran = {"n": 0}
+    from nspmr.cli import Terminated, interrupt_of
+
     try:
         return _sweep(args, b, tasks, ran)
-    except KeyboardInterrupt as e:            # Ctrl-C, or SIGTERM (the CLI's Terminated)
-        from nspmr.cli import Terminated
-
-        term = isinstance(e, Terminated)
+    except BaseException as e:                # Ctrl-C, or SIGTERM (the CLI's Terminated),
+        stop = interrupt_of(e)                # or an error that wraps one
+        if stop is None:
+            raise
+        term = isinstance(stop, Terminated)
         total = sum(by_status(args.db, args.name).values())
         print(f"{'terminated' if term else 'interrupted'}: {_plural(total, 'run')} of "
               f"experiment {json.dumps(args.name)} stored in {args.db} ({ran['n']:,} by this "
