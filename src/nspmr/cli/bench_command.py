@@ -13,8 +13,10 @@ import argparse
 import json
 import logging
 import sys
+from collections.abc import Callable
 
-from nspmr.cli.parser import UsageError, _configs, _positive_float
+from nspmr.cli.parser import UsageError, _configs
+from nspmr.cli.values import _nonneg_float, _positive_float
 from nspmr.planners import PLANNERS, PlannerConfig
 
 log = logging.getLogger(__name__)
@@ -55,6 +57,16 @@ def header(tasks: list, name: str, db: str) -> str:
             f"({' x '.join(parts)}) -> {db}")
 
 
+def _swept(text: str | None, parse: Callable[[str], float], flag: str) -> list[float | None]:
+    """The values of a swept ``--flag A,B,...`` (``[None]``: not given, each world's own)."""
+    if not text:
+        return [None]
+    try:
+        return [parse(v) for v in text.split(",")]
+    except argparse.ArgumentTypeError as e:
+        raise UsageError(f"{flag}: {e}") from None
+
+
 def _tasks(args, b) -> list:
 
     configs = _bench_options(args.option, _configs(args.planners))
@@ -65,19 +77,8 @@ def _tasks(args, b) -> list:
         for spec in args.noise:
             n = parse_noise(spec, spec, "--noise")
             noises.append({k: v for k, v in n.to_dict().items() if v} or None)
-    radii: list[float | None] = [None]
-    if args.radius:
-        from nspmr.cli.parser import _nonneg_float
-        try:
-            radii = [_nonneg_float("--radius")(v) for v in args.radius.split(",")]
-        except argparse.ArgumentTypeError as e:
-            raise UsageError(f"--radius: {e}") from None
-    ranges: list[float | None] = [None]
-    if args.sensor_range:
-        try:
-            ranges = [_positive_float("--sensor-range")(v) for v in args.sensor_range.split(",")]
-        except argparse.ArgumentTypeError as e:
-            raise UsageError(f"--sensor-range: {e}") from None
+    radii = _swept(args.radius, _nonneg_float("--radius"), "--radius")
+    ranges = _swept(args.sensor_range, _positive_float("--sensor-range"), "--sensor-range")
     if len(args.map) != len(args.scen):
         raise UsageError(f"--map and --scen go in pairs: got {len(args.map)} maps and "
                          f"{len(args.scen)} scenario files")
@@ -119,34 +120,46 @@ def by_status(db: str, name: str) -> dict[str, int]:
 
 
 def run(args) -> int:
-    """The ``bench`` command: exit 0 when the sweep is done, 130 when interrupted."""
+    """The ``bench`` command: exit 0 when the sweep is done, 130 when interrupted (143:
+    terminated), then saying how many runs are stored and that the same command resumes."""
     from nspmr.evaluation import bench as b
 
     tasks = _tasks(args, b)
     b.Store(args.db).close()                 # check the database before any work
+    ran = {"n": 0}
+    from nspmr.cli import Terminated, interrupt_of
+
+    try:
+        return _sweep(args, b, tasks, ran)
+    except BaseException as e:                # Ctrl-C, or SIGTERM (the CLI's Terminated),
+        stop = interrupt_of(e)                # or an error that wraps one
+        if stop is None:
+            raise
+        term = isinstance(stop, Terminated)
+        total = sum(by_status(args.db, args.name).values())
+        print(f"{'terminated' if term else 'interrupted'}: {_plural(total, 'run')} of "
+              f"experiment {json.dumps(args.name)} stored in {args.db} ({ran['n']:,} by this "
+              "command); run the same command to resume", file=sys.stderr)
+        return 143 if term else 130
+
+
+def _sweep(args, b, tasks: list, ran: dict[str, int]) -> int:
+    """The header, the sweep and the closing lines (``ran['n']`` counts the runs stored)."""
     out = sys.stderr if args.json else sys.stdout
     if not args.quiet:
         print(header(tasks, args.name, args.db), file=out, flush=True)
     # a bar only where someone watches it: on a terminal, without -q
     progress = not (args.no_progress or args.quiet) and sys.stderr.isatty()
-    ran = {"n": 0}
 
     def stored(task, row) -> None:
         ran["n"] += 1
         log.debug("stored: %s on %s: %s", task.config, task.case.map, row.get("status"))
 
     log.info("%d tasks for experiment %r in %s", len(tasks), args.name, args.db)
-    try:
-        counts = b.bench(args.db, tasks, name=args.name, workers=args.workers, dask=args.dask,
-                         command="nspmr " + " ".join(getattr(args, "argv", sys.argv[1:])),
-                         progress=progress, keep_timeouts=args.keep_timeouts, on_result=stored,
-                         extend=args.extend, rerun_changed=args.rerun_changed)
-    except KeyboardInterrupt:
-        total = sum(by_status(args.db, args.name).values())
-        print(f"interrupted: {_plural(total, 'run')} of experiment {json.dumps(args.name)} "
-              f"stored in {args.db} ({ran['n']:,} by this command); run the same command to "
-              "resume", file=sys.stderr)
-        return 130
+    counts = b.bench(args.db, tasks, name=args.name, workers=args.workers, dask=args.dask,
+                     command="nspmr " + " ".join(getattr(args, "argv", sys.argv[1:])),
+                     progress=progress, keep_timeouts=args.keep_timeouts, on_result=stored,
+                     extend=args.extend, rerun_changed=args.rerun_changed)
     statuses = by_status(args.db, args.name)
     if args.json:
         print(json.dumps({"experiment": args.name, "db": args.db, **counts.as_dict(),
