@@ -7,7 +7,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from nspmr.core.observation import Observation, SensorConfig
-from nspmr.planners.bug import boundary
+from nspmr.planners.bug import boundary, ltg
+from planners import bug_oracles as oracles  # tests/planners/bug_oracles.py
 
 
 def scan(ranges, max_range=1.0, position=(0.3, -0.2), goal=(4.0, 1.0), goal_range=None):
@@ -49,7 +50,7 @@ def test_clearances_match_the_numpy_form(n, max_range, standoff, pitch, seed):
     obs = scan(ranges, max_range)
     f = boundary.BoundaryFollower(standoff, pitch)
     got = f._clearances(obs)
-    want = boundary.clearances(obs, standoff, pitch)
+    want = oracles.clearances_reference(obs, standoff, pitch)
     assert np.array_equal(got, want)
 
 
@@ -89,10 +90,10 @@ def test_goal_step_and_free_travel_match_the_numpy_form(n, max_range, standoff, 
     inner = standoff * (1.3 if wide_inner else 0.8)
     for mp in (None, 0.25 * min(step, standoff)):
         assert boundary.goal_step(obs, step, standoff, inner, mp) == \
-            boundary.goal_step_reference(obs, step, standoff, inner, mp)
+            oracles.goal_step_reference(obs, step, standoff, inner, mp)
     for near in (0.0, standoff + step):
         got = boundary.free_travel(obs, standoff, inner, near)
-        want = boundary.free_travel_reference(obs, standoff, inner, near)
+        want = oracles.free_travel_reference(obs, standoff, inner, near)
         assert got == want or (math.isnan(got) and math.isnan(want))
 
 
@@ -116,7 +117,7 @@ def test_range_breaks_match_the_numpy_form(n, max_range, gap, tolerance, seed):
 
     obs = random_scan(n, max_range, seed)
     assert np.array_equal(tb.range_breaks(obs, gap, tolerance),
-                          tb.range_breaks_reference(obs, gap, tolerance))
+                          oracles.range_breaks_reference(obs, gap, tolerance))
 
 
 @settings(max_examples=300, deadline=None)
@@ -131,14 +132,14 @@ def test_free_lengths_match_the_numpy_form(n, max_range, standoff, seed, ignore,
     base = rng.uniform(-0.2, 1.5 * max_range, len(angles))
     inner = standoff * 0.8
     got = tb.free_lengths(obs, angles, base, standoff, inner, ignore, widen)
-    want = tb.free_lengths_reference(obs, angles, base, standoff, inner, ignore, widen)
+    want = oracles.free_lengths_reference(obs, angles, base, standoff, inner, ignore, widen)
     assert np.array_equal(got, want)
 
 
 @settings(max_examples=200, deadline=None)
 @given(st.integers(0, 40), st.integers(1, 64), st.floats(0.01, 2.0), st.integers(0, 2**32 - 1))
 def test_visbug_nearest_matches_the_numpy_form(m, k, reach, seed):
-    from nspmr.planners.bug.visbug import _point_segment_distances, _View
+    from nspmr.planners.bug.visbug import _View
 
     rng = np.random.default_rng(seed)
     ax, ay, bx, by = (rng.uniform(-2, 2, m) for _ in range(4))
@@ -146,15 +147,7 @@ def test_visbug_nearest_matches_the_numpy_form(m, k, reach, seed):
         bx[: m // 2], by[: m // 2] = ax[: m // 2], ay[: m // 2]      # degenerate: points
     x, y = rng.uniform(-1, 1, k), rng.uniform(-1, 1, k)
     got = _View._nearest(x, y, ax, ay, bx, by, reach)
-    if m == 0:
-        want = np.full(k, np.inf)
-    else:
-        cx, cy = float(x.mean()), float(y.mean())
-        spread = float(np.hypot(x - cx, y - cy).max())
-        near = _point_segment_distances(np.array([cx]), np.array([cy]), ax, ay, bx, by)[0] \
-            < spread + reach
-        want = (_point_segment_distances(x, y, ax[near], ay[near], bx[near], by[near]).min(1)
-                if near.any() else np.full(k, np.inf))
+    want = oracles.nearest_reference(x, y, ax, ay, bx, by, reach)
     assert np.array_equal(got, want)
 
 
@@ -167,7 +160,9 @@ def test_tangentbug_reach_matches_the_numpy_form(n, max_range, seed, limit):
     obs = random_scan(n, max_range, seed)
     p = TangentBug(step=0.2, sensor_range=max_range, rays=n)
     p.reset(obs.position, obs.goal)
-    for got, want in zip(p.reach(obs, limit), p.reach_reference(obs, limit)):
+    compiled = ltg.reach(obs, p.goal, p.standoff, boundary.free_clearance(p.standoff, p.pitch),
+                         limit)
+    for got, want in zip(compiled, oracles.reach_reference(obs, p.goal, p.standoff, p.pitch, limit)):
         assert np.array_equal(got, want)
 
 
@@ -181,4 +176,4 @@ def test_visbug_verdicts_match_the_numpy_form(n, max_range, standoff, seed, k):
     view = _View(obs, standoff, standoff * 0.8)
     rng = np.random.default_rng(seed + 7)
     x, y = rng.uniform(-max_range, max_range, k), rng.uniform(-max_range, max_range, k)
-    assert np.array_equal(view.verdicts(x, y), view.verdicts_reference(x, y))
+    assert np.array_equal(view.verdicts(x, y), oracles.verdicts_reference(view, x, y))

@@ -52,18 +52,13 @@ class Bug1(BoundaryFollowingPlanner):
 
     def reset(self, start: Point, goal: Point) -> None:
         super().reset(start, goal)
-        self.goal = goal
-        self.mode = "goal"
-        self.hits = 0
         self.replay: list[Point] = []
 
     def act(self, obs: Observation) -> Action:
-        if self.goal_in_reach(obs):
-            return Action.move_to(self.goal)
-        if self.mode == "goal":
-            q = self.goal_step(obs)
-            if q is not None:
-                return Action.move_to(q)                      # step 1: motion to goal
+        action = self.to_goal(obs)                            # step 1: motion to goal
+        if action is not None:
+            return action
+        if self.mode == "goal":                               # an obstacle: the hit point H_i
             self.hits += 1
             self.mark("hit", obs, f"H{self.hits}")
             self._begin_loop(obs)
@@ -74,7 +69,7 @@ class Bug1(BoundaryFollowingPlanner):
             if self.follower.closed_at is None:
                 stop = self.follow_stuck(obs)
                 return stop if stop is not None else self.act(obs)
-            self._plan_return()
+            self._plan_return(self.follower.closed_at)
             self.mode = "return"
         if self.replay:                                       # step 3: go to L_i
             return Action.move_to(self.replay.pop())
@@ -105,10 +100,9 @@ class Bug1(BoundaryFollowingPlanner):
         self.loop_start_distance = distance(obs.position, self.goal)
         self.mode = "loop"
 
-    def _plan_return(self) -> None:
-        """The shorter way from here (back where the loop began) to L_i."""
+    def _plan_return(self, start: int) -> None:
+        """The shorter way from here (back where the loop began, ``path[start]``) to L_i."""
         path = self.follower.path
-        start = self.follower.closed_at          # path[start] is where we are again
         best = min(range(len(path)), key=lambda i: distance(path[i], self.goal))
         arcs = [0.0]
         for a, b in zip(path, path[1:]):

@@ -48,9 +48,7 @@ class Bug2(BoundaryFollowingPlanner):
 
     def reset(self, start: Point, goal: Point) -> None:
         super().reset(start, goal)
-        self.start, self.goal = start, goal           # the m-line
-        self.mode = "goal"
-        self.hits = 0
+        self.start = start                            # the m-line runs from here to the goal
         self.pending: Point | None = None             # rest of a move cut at the m-line
 
     def restart(self, obs: Observation) -> None:
@@ -60,24 +58,18 @@ class Bug2(BoundaryFollowingPlanner):
         self.pending = None
 
     def act(self, obs: Observation) -> Action:
-        if self.goal_in_reach(obs):
-            return Action.move_to(self.goal)
+        action = self.to_goal(obs)                         # step 1: along the m-line
+        if action is not None:
+            return action
         if self.mode == "goal":
-            q = self.goal_step(obs)
-            if q is not None:
-                return Action.move_to(q)                   # step 1
-            self._hit(obs)
+            self._hit(obs)                                 # the hit point H_i
         if self.pending is not None:                       # on the m-line, nearer than H_i
             q, self.pending = self.pending, None
             return self._leave(obs) or self._blocked_leave(obs, q) or Action.move_to(q)
-        q = self.follower.propose(obs)
+        q = self.follower.propose(obs)                     # step 2: follow the boundary
         if q is None:
-            if self.follower.closed_at is None:
-                stop = self.follow_stuck(obs)
-            else:
-                stop = self.loop_verdict(obs, self.follower, "step 3: back at the hit point "
+            return self.follower_stopped(obs, self.follower, "step 3: back at the hit point "
                                          "without meeting the m-line nearer the goal")
-            return stop if stop is not None else self.act(obs)
         m = segment_intersection(obs.position, q, self.start, self.goal)
         if m is not None and distance(m, self.goal) < self.d_hit - 1e-9:
             self.tangent = (q[0] - obs.position[0], q[1] - obs.position[1])

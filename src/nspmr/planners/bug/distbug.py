@@ -75,11 +75,11 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from nspmr.core.observation import Observation, Point, SensorConfig
+from nspmr.core.observation import Observation, Point
 from nspmr.planners.options import option
 
 from ..base import Action
-from .boundary import BoundaryFollowingPlanner, dense_ring, free_clearance, free_travel
+from .boundary import BoundaryFollowingPlanner, free_clearance, free_travel
 
 
 @dataclass
@@ -90,12 +90,7 @@ class DistBug(BoundaryFollowingPlanner):
     leave_step: float | None = option(None, kind="float", low=0.0, low_open=True,
                                       doc="Step of condition 2b (m); None: min(step, standoff)")
 
-    def __post_init__(self) -> None:
-        super().__post_init__()
-
-    def sensor(self) -> SensorConfig:
-        reach = max(self.sensor_range, 2 * self.standoff + self.step)
-        return SensorConfig(rays=self.rays or dense_ring(reach, self.standoff), range=reach)
+    dense = True                 # F is read as far as the sensor reaches
 
     @property
     def Step(self) -> float:  # noqa: N802 - the source's name for the constant
@@ -106,9 +101,6 @@ class DistBug(BoundaryFollowingPlanner):
 
     def reset(self, start: Point, goal: Point) -> None:
         super().reset(start, goal)
-        self.goal = goal
-        self.mode = "goal"
-        self.hits = 0
         self.d_min = math.inf
         self.promise: float | None = None     # where the last leave said the next hit would be
         self.bar = math.inf                    # leave only from points nearer than this
@@ -118,12 +110,10 @@ class DistBug(BoundaryFollowingPlanner):
         return dict(self.counts)
 
     def act(self, obs: Observation) -> Action:
-        if self.goal_in_reach(obs):
-            return Action.move_to(self.goal)                  # step 1a (the last move)
+        action = self.to_goal(obs)                            # step 1 (1a: the last move)
+        if action is not None:
+            return action
         if self.mode == "goal":
-            q = self.goal_step(obs)
-            if q is not None:
-                return Action.move_to(q)                      # step 1: motion to goal
             self._hit(obs)                                    # step 1b: hit point H_i
         else:
             self.d_min = min(self.d_min, obs.goal_distance)   # step 2: record d_min(T)
@@ -133,12 +123,8 @@ class DistBug(BoundaryFollowingPlanner):
         q = self.follower.propose(obs)                        # step 2: follow the boundary
         if q is not None:
             return Action.move_to(q)
-        if self.follower.closed_at is None:
-            stop = self.follow_stuck(obs)
-        else:
-            stop = self.loop_verdict(obs, self.follower, "step 2c: back at the hit point; no "
+        return self.follower_stopped(obs, self.follower, "step 2c: back at the hit point; no "
                                      "leaving condition held on the whole loop")
-        return stop if stop is not None else self.act(obs)
 
     def restart(self, obs: Observation) -> None:
         """DistBug afresh from here (after the standoff fell): motion to goal."""

@@ -19,11 +19,15 @@ See :mod:`nspmr.planners.bug.boundary` for the rationale of that choice.
 from __future__ import annotations
 
 import math
+from typing import TYPE_CHECKING, Protocol
 
 import numpy as np
 
 from nspmr.core.actions import Action
 from nspmr.core.observation import Observation, Point
+
+if TYPE_CHECKING:
+    from .boundary import BoundaryFollower
 
 #: the least standoff is the configured one over this (four halvings)
 FLOOR_DIVISOR = 16.0
@@ -75,16 +79,7 @@ def narrow_gap(obs: Observation, standoff: float, width: float, reach: float,
     n = len(obs.ranges)
     r = obs.ranges[hit]
     px, py = r * np.cos(obs.angles[hit]), r * np.sin(obs.angles[hit])
-    qx, qy = np.roll(px, -1), np.roll(py, -1)
-    adjacent = (np.roll(hit, -1) - hit) % n == 1
-    w = np.hypot(qx - px, qy - py)
-    # neighbouring rays: two surfaces only past the breakpoint of a surface seen at up to
-    # 80 degrees of incidence (and past the follower's own join distance)
-    dtheta = 2.0 * math.pi / n
-    near_r = np.minimum(r, np.roll(r, -1))
-    breakpoint = near_r * math.sin(dtheta) / math.sin(max(BREAK - dtheta, 0.5 * dtheta))
-    opening = ~adjacent | (w > np.maximum(standoff, breakpoint))
-    opening &= px * qy - py * qx > 0                      # less than half a turn wide
+    opening = _openings(hit, r, px, py, n, standoff)
     pts = np.zeros((1, 2)) if centres is None else np.vstack([np.zeros((1, 2)), centres])
     # ray index of every hit, unrolled so that "the next quarter turn" is a plain range
     ray = np.concatenate([hit - n, hit, hit + n])
@@ -97,19 +92,12 @@ def narrow_gap(obs: Observation, standoff: float, width: float, reach: float,
         # the throat: from each edge to the nearest hit across the opening, within a quarter turn
         after = (ray > ri) & (ray <= ri + quarter)
         before = (ray < rj) & (ray >= rj - quarter)
-        d1 = np.hypot(ax[after] - px[i], ay[after] - py[i])
         j2 = (i + 1) % m
-        d2 = np.hypot(ax[before] - px[j2], ay[before] - py[j2])
-        if d1.size and (not d2.size or d1.min() <= d2.min()):
-            k = int(np.argmin(d1))
-            w_i, other = float(d1[k]), (ax[after][k], ay[after][k])
-            ends = ((px[i], py[i]), other)
-        elif d2.size:
-            k = int(np.argmin(d2))
-            w_i, other = float(d2[k]), (ax[before][k], ay[before][k])
-            ends = ((px[j2], py[j2]), other)
-        else:
+        throat = _throat((px[i], py[i]), ax[after], ay[after], (px[j2], py[j2]),
+                         ax[before], ay[before])
+        if throat is None:
             continue
+        w_i, ends = throat
         if w_i >= min(width, best):
             continue
         mx, my = 0.5 * (ends[0][0] + ends[1][0]), 0.5 * (ends[0][1] + ends[1][1])
@@ -122,7 +110,46 @@ def narrow_gap(obs: Observation, standoff: float, width: float, reach: float,
     return best, (x + float(at[0]), y + float(at[1]))
 
 
-def loop_problem(follower) -> str | None:
+def _openings(hit: np.ndarray, r: np.ndarray, px: np.ndarray, py: np.ndarray, n: int,
+              standoff: float) -> np.ndarray:
+    """opening[i]: between hit i and the next hit (in ring order) the seen surface is open.
+
+    Either rays between them see nothing, or they are neighbouring rays whose
+    hits lie farther apart than both the follower's join distance and the
+    breakpoint of a surface seen at up to 80 degrees of incidence; and the
+    robot sees the opening as less than half a turn wide.
+    """
+    qx, qy = np.roll(px, -1), np.roll(py, -1)
+    adjacent = (np.roll(hit, -1) - hit) % n == 1
+    w = np.hypot(qx - px, qy - py)
+    dtheta = 2.0 * math.pi / n
+    near_r = np.minimum(r, np.roll(r, -1))
+    breakpoint = near_r * math.sin(dtheta) / math.sin(max(BREAK - dtheta, 0.5 * dtheta))
+    opening = ~adjacent | (w > np.maximum(standoff, breakpoint))
+    return opening & (px * qy - py * qx > 0)             # less than half a turn wide
+
+
+def _throat(edge1: tuple[float, float], x1: np.ndarray, y1: np.ndarray,
+            edge2: tuple[float, float], x2: np.ndarray, y2: np.ndarray
+            ) -> tuple[float, tuple[tuple[float, float], tuple[float, float]]] | None:
+    """The opening's width and end points: the nearer of the two edges' nearest hits across.
+
+    ``x1, y1`` are the hits within a quarter turn after the first edge,
+    ``x2, y2`` those within a quarter turn before the second (None: neither
+    edge has any).
+    """
+    d1 = np.hypot(x1 - edge1[0], y1 - edge1[1])
+    d2 = np.hypot(x2 - edge2[0], y2 - edge2[1])
+    if d1.size and (not d2.size or d1.min() <= d2.min()):
+        k = int(np.argmin(d1))
+        return float(d1[k]), (edge1, (x1[k], y1[k]))
+    if d2.size:
+        k = int(np.argmin(d2))
+        return float(d2[k]), (edge2, (x2[k], y2[k]))
+    return None
+
+
+def loop_problem(follower: BoundaryFollower) -> str | None:
     """Why the follower's closed loop proves nothing (None: it is a proof).
 
     The loop is a proof when the follower came beside sensed obstacle surface
@@ -142,11 +169,29 @@ def loop_problem(follower) -> str | None:
     first = follower.path[follower.contact]
     if first not in follower.path[follower.closed_at:]:
         return "the closed loop does not pass the hit point"
-    if follower.narrowest < math.inf:
+    if follower.narrowest < math.inf and follower.narrow_at is not None:   # set together
         x, y = follower.narrow_at
         return (f"the loop closed a passage {follower.narrowest:.3f} m wide at ({x:.2f}, {y:.2f}), "
                 f"narrower than the follower can pass at standoff {follower.standoff:.3g} m")
     return None
+
+
+class _Host(Protocol):
+    """What :class:`AdaptiveStandoff` needs of the planner it is mixed into."""
+
+    standoff: float
+    _configured_standoff: float
+
+    def mark(self, kind: str, obs: Observation, note: str = "") -> None: ...
+
+    def set_standoff(self, standoff: float) -> None: ...
+
+    def restart(self, obs: Observation) -> None: ...
+
+    def standoff_floor(self: _Host) -> float: ...
+
+    def lower_standoff(self, obs: Observation, why: str,
+                       width: float = math.inf) -> Action | None: ...
 
 
 class AdaptiveStandoff:
@@ -159,10 +204,11 @@ class AdaptiveStandoff:
     algorithm afresh from the robot's position, as if that were the start.
     """
 
-    def standoff_floor(self) -> float:
+    def standoff_floor(self: _Host) -> float:
         return self._configured_standoff / FLOOR_DIVISOR
 
-    def lower_standoff(self, obs: Observation, why: str, width: float = math.inf) -> Action | None:
+    def lower_standoff(self: _Host, obs: Observation, why: str,
+                       width: float = math.inf) -> Action | None:
         """Lower the standoff and restart (None: act again), or give up at the least one."""
         floor = self.standoff_floor()
         if self.standoff <= floor * (1.0 + 1e-9):
@@ -173,7 +219,8 @@ class AdaptiveStandoff:
         self.restart(obs)
         return None
 
-    def loop_verdict(self, obs: Observation, follower, verdict: str) -> Action | None:
+    def loop_verdict(self: _Host, obs: Observation, follower: BoundaryFollower,
+                     verdict: str) -> Action | None:
         """The source's rule fired on ``follower``'s loop: ``unreachable`` only if it is a proof.
 
         Otherwise the standoff falls and the planner restarts from here
@@ -185,6 +232,6 @@ class AdaptiveStandoff:
         return self.lower_standoff(obs, f"{verdict.split(':')[0]} without proof: {problem}",
                                    follower.narrowest)
 
-    def follow_stuck(self, obs: Observation) -> Action | None:
+    def follow_stuck(self: _Host, obs: Observation) -> Action | None:
         """The follower has no free neighbour: a smaller standoff, or ``gave_up``."""
         return self.lower_standoff(obs, "boundary following is stuck: no free ray")

@@ -6,137 +6,53 @@ I. Kamon, E. Rimon and E. Rivlin, "TangentBug: A range-sensor-based navigation
 algorithm", The International Journal of Robotics Research 17(9) (1998)
 934-953.  Reference [14] of the NSPMR paper (sec. 2).
 
-The robot reads a ring of range rays of range R (the paper's d) and
-alternates two behaviours:
+1. The local tangent graph (LTG): the scan's intervals of continuity, whose
+   endpoints O_i are its nodes; the target T is a node when the way to it is
+   free (up to T, or up to the range R when T is farther).
+2. Motion to goal: move towards the node that minimises h(x, O_i) = d(x, O_i)
+   + d(O_i, T), until T is reached or h stops decreasing (a local minimum).
+3. Boundary following: follow the blocking obstacle in the direction of the
+   node last pursued, recording d_followed (the least d(., T) along it) and
+   d_reach (the least d(., T) over the free disk); when d_reach < d_followed,
+   leave towards the point of d_reach and go to 2.
+4. A completed loop round the followed obstacle first: T is unreachable.
 
-1. The local tangent graph (LTG).  The scan is cut into intervals of
-   continuity at its range discontinuities.  The endpoints of the intervals
-   are the LTG nodes O_i; the target T is a node as well when the way towards
-   it is free (up to T, or up to R when T is farther).
-2. Motion to goal.  Move towards the node that minimises the heuristic
-   distance h(x, O_i) = d(x, O_i) + d(O_i, T) (T itself has h = d(x, T)),
-   until T is reached or h stops decreasing: a local minimum.
-3. Boundary following.  Follow the boundary of the blocking obstacle in the
-   direction of the node last pursued, recording d_followed, the minimum
-   distance to T along the followed obstacle, and d_reach, the minimum
-   distance to T over the points the robot can reach in a straight line (the
-   free disk).  When d_reach < d_followed, leave towards the point that
-   achieves d_reach and go to 2.
-4. If the robot completes a loop round the followed obstacle first, T is
-   unreachable.
+The scan's geometry (discontinuities, nodes, the blocking obstacle, the free
+disk) is :mod:`nspmr.planners.bug.ltg`; boundary following, its loop test and
+the bumper are the shared ones (:mod:`nspmr.planners.bug.boundary`).  Every
+move runs along a ray, shorter than its reading, or retraces a move made.
+Decisions for a robot with a standoff s, a ring and a step delta (each is
+tested in ``tests/planners/test_tangentbug.py``; the docs page of the Bug
+family gives the reasons at length):
 
-Boundary following, its loop test (step 4), the standoff s and the bumper
-are the shared ones of :mod:`nspmr.planners.bug.boundary`.  Every move runs
-along one of the robot's rays (or the goal ray), shorter than its reading,
-or retraces a move already made, so it is collision-free by construction;
-the bumper of :func:`~nspmr.planners.bug.boundary.goal_step` keeps it a
-standoff from every obstacle point the scan sees.
-
-The robot has a standoff, a finite ring of rays and a finite step, so the
-source needs a reading.  Each decision is tested in
-``tests/planners/test_tangentbug.py``:
-
-* Ring.  360 rays (1 degree); the range is the scenario's ``sensor_range``,
-  never less than 2 s + delta (what the shared follower needs).
-* Discontinuities (step 1).  Two neighbouring rays are discontinuous when
-  exactly one of them sees an obstacle, or when both do, their hit points
-  are more than 2 s apart (a gap the robot could pass), and the farther ray
-  passes beyond the straight continuation of the nearer point's surface
-  (the line through it and its other neighbour) by more than s/2.  A
-  farther hit on or before that line is the same surface seen at a grazing
-  angle (at long range its hits spread metres apart) or a concave corner.
-* Nodes with a standoff (step 1).  A node is the *nearer* endpoint P of a
-  discontinuity, with the side where the free space is; the far endpoint of
-  a hit-to-hit jump is only where the nearer obstacle occludes the farther
-  one, and the way past it is the way past P, so it is not a node.  The
-  robot cannot pass P itself: it aims at V = P + s_a n, where n is
-  perpendicular to the ray to P, on the free side, and s_a = s + pitch/2;
-  h is measured through V.  The move runs along the first ray beyond the
-  direction of V on the free side, shortened by the bumper.  When the robot
-  hugs P (it is within s of it) and the bumper refuses that ray, the move
-  turns away from P, ray by ray, up to 90 degrees: it slides round P's
-  standoff circle as a point robot slides round P.  A node no ray of which
-  the bumper allows is skipped.
-* The goal node (step 1).  T is a node when the goal ray reads beyond
-  min(d(x, T), R) and the bumper lets the robot travel at least
-  min(d(x, T) - s - delta, R - s) towards it, not counting the obstacle
-  points within s + pitch of the robot (the move slides round them, turning
-  away from the nearest obstacle point).  Its move is the shared
-  ``goal_step``.
-* Local minimum (step 2).  The ring samples the obstacles, so a node jitters
-  by up to R times the ray spacing from one step to the next.  The robot
-  switches to boundary following when h exceeds the least h of this episode
-  of motion to goal by more than tol = delta/2 + R * 2 pi / rays, when h has
-  not improved by delta/10 for K = 4 + 2 ceil(tol / (delta/4)) steps, or
-  when no node can be moved towards.
-* Which obstacle, which direction (step 3).  The obstacle followed is the
-  blocking obstacle, the one the segment [x, T] meets: the interval of
-  continuity of the ring ray beside the goal ray whose hit lies within a
-  passable gap (2 s) of the goal ray's hit.  The pursued node may lie on
-  another obstacle (across a corridor, say), so at a local minimum the
-  robot first moves along the ray of the blocking obstacle's nearest hit
-  until the bumper stops it: that is the hit point of the episode.  When
-  the goal ray sees nothing short of min(d(x, T), R) (no obstacle blocks
-  [x, T] in view), it moves along the ray of the pursued node's point P
-  instead, or of the nearest hit when no node was pursued; and when the
-  bumper stops the robot on a leave ray, it follows the nearest obstacle,
-  the one that stopped it.  At the hit point it starts the shared follower
-  beside the approached obstacle (towards the nearest hit of the interval
-  of the approach ray; of all hits, if that ray now sees nothing), turned
-  so that following continues its last motion: when V lies
-  counter-clockwise of that point (less than half a turn), the obstacle is
-  on its right and it turns left, otherwise right (``choose_side``; with
-  ``choose_side=False``, or when no node was pursued, the fixed ``turn``).
-* The free disk, d_reach and d_followed with a standoff (step 3).  The free
-  disk is read as the points the robot can reach along a ray: along each
-  ray, and the goal ray, as far as the bumper allows (the reading less s,
-  R - s when nothing is seen, d(x, T) on the goal ray when T is visible),
-  with the bumper's distances widened by r times the ray spacing for a point
-  at range r (an obstacle corner between two rays may stick out that far).
-  d_reach is the least distance from T to these segments.  The followed
-  obstacle is the interval of continuity that holds the nearest hit point
-  (before the follower starts: the one that holds the approach ray's hit).
-  d_followed is the least of d(x, T) over the points the robot stood on in
-  this episode and over the points a standoff in front of the hits on the
-  followed obstacle (along their rays), including those seen at the
-  episode's start.  So a leave needs a reachable point nearer T, by more
-  than pitch/2, than the followed obstacle's boundary as far as it has been
-  seen.  Measured on the robot's own positions alone, d_followed would send
-  it back at once into the parts of a cup it has just given up; measured on
-  the whole free segments in front of the followed obstacle, it would take
-  in free space that only passes near T (a ray past T to a wall behind it)
-  and the robot would never leave.  At each step the test comes before the
-  update.
-* The leave (step 3) and the record (termination).  When the robot leaves
-  it records D = d_reach + pitch/4 and moves straight, along the ray that
-  achieves d_reach, towards its closest point Z to T; it goes straight for T
-  instead whenever T is a free node (d(x, T) then falls at every step; if T
-  stops being free before d(x, T) < D, it retraces those moves to the ray).
-  Once d(x, T) < D it resumes motion to goal, which from then on only takes
-  steps that end nearer T than D: a step that would not is a local minimum
-  (the source's motion to goal decreases d(x, T) monotonically).  So the
-  next episode starts nearer T than D, its leave needs d_reach < D - pitch/2,
-  and D falls by more than pitch/4 at each leave.  Every mode either ends or
-  lowers D, so a run ends with ``reached`` or ``unreachable``, never at the
-  step limit.  If the bumper stops the robot on the leave ray (an obstacle
-  point the scan at the leave point missed), that point is the hit point of
-  a new episode, whose d_followed starts at D.  (A loop of that episode
-  proves nothing: Z was seen.  It is treated as a loop without proof, below.)
-* Squeezed in.  Motion to goal may enter a gap about 2 s wide in which no
-  lattice point of the follower is free (the follower begins on an isolated
-  point).  The robot then retraces its last move and starts the follower
-  again, at most 50 times per episode; after that the standoff falls (below).
-* Stops.  Step 4's completed loop is the source's verdict, ``unreachable``,
-  only on a loop that proves it (:func:`nspmr.planners.bug.loops.loop_problem`;
-  not after a blocked leave ray).  A loop that proves nothing, or a follower
-  still squeezed in, lowers the standoff and restarts TangentBug (motion to
-  goal, no record) from where the robot stands (see
-  :mod:`nspmr.planners.bug.boundary`); at the least standoff the planner gives
-  up (``gave_up``), naming why.  The two
-  behaviours of the main loop must settle within a few passes (each pass
-  acts or changes mode); if they do not, the planner's own invariant is
-  broken and it raises :class:`~nspmr.core.errors.PlannerError` (status
-  ``error``).
+* Ring: 360 rays of the scenario's range, at least 2 s + delta.
+* Moves to a node (step 2): along the first ray beyond its aim point V (s +
+  pitch/2 off P), shortened by the bumper; hugging P, the move turns away
+  from it ray by ray, up to 90 degrees (:meth:`TangentBug._step_towards`).
+  T is a node when its ray is free and the bumper lets the robot travel
+  min(d(x, T) - s - delta, R - s) towards it (:meth:`TangentBug.goal_is_free`).
+* Local minimum (step 2): h above this episode's least h by tol = delta/2 +
+  R 2 pi / rays, no improvement by delta/10 for 4 + 2 ceil(tol / (delta/4))
+  steps, or no node to move towards.
+* Which obstacle, which side (step 3): the blocking obstacle, approached at
+  its nearest hit (failing that, the pursued node's, or the nearest); the
+  follower turns so that following continues the motion towards V
+  (``choose_side``; otherwise, or without a pursued node, ``turn``).
+* d_followed (step 3): over the points stood on in this episode and the
+  points a standoff in front of the followed obstacle's hits; a leave needs
+  d_reach below it by pitch/2; the test comes before the update.
+* The leave and the record (termination): a leave records D = d_reach +
+  pitch/4 and moves along the ray of d_reach (or straight for T while T is a
+  free node) until d(x, T) < D; motion to goal then takes only steps ending
+  nearer T than D.  So D falls at every leave and every run ends; an
+  obstacle met on the leave ray starts a new episode with d_followed = D.
+* Squeezed in: a follower with no free lattice point retraces the last move
+  and begins again, at most 50 times per episode.
+* Stops: step 4 gives ``unreachable`` only on a loop that proves it
+  (:func:`nspmr.planners.bug.loops.loop_problem`, and not after a blocked
+  leave ray); otherwise the standoff falls and TangentBug restarts from
+  where it stands, or gives up at the least standoff (``gave_up``).  Modes
+  that fail to settle are a broken invariant: ``PlannerError``.
 """
 
 from __future__ import annotations
@@ -151,227 +67,28 @@ from nspmr.core.observation import Observation, Point, SensorConfig
 from nspmr.planners.options import option
 
 from ..base import Action
-from .boundary import (
-    BoundaryFollower,
-    BoundaryFollowingPlanner,
-    distance,
-    free_clearance,
-    ring_kernels,
-    ring_trig,
-)
+from .boundary import BoundaryFollower, BoundaryFollowingPlanner, distance, free_clearance
 from .loops import loop_problem
+from .ltg import (
+    TWO_PI,
+    Candidate,
+    Node,
+    aimed,
+    blocking_ray,
+    continuity_labels,
+    followed_ray,
+    followed_rays,
+    free_lengths,
+    hit_offsets,
+    ltg_nodes,
+    node_candidates,
+    range_breaks,
+    reach,
+)
 
-_BIG = 1.0e6   # an aim point this far along a ray stands for "along this ray, no end"
-_TWO_PI = 2.0 * math.pi
+__all__ = ["Candidate", "Node", "TangentBug", "aimed", "continuity_labels", "free_lengths",
+           "hit_offsets", "ltg_nodes", "range_breaks"]
 
-
-@dataclass(frozen=True)
-class Node:
-    """An LTG node: the endpoint P of an interval of continuity of the scan."""
-
-    ray: int        # the ray whose hit point is P
-    point: Point    # P (world coordinates)
-    side: int       # +1: the free space is counter-clockwise of P (seen from x); -1: clockwise
-
-
-@dataclass(frozen=True)
-class Candidate:
-    """A node of the LTG with its heuristic distance h = d(x, V) + d(V, T)."""
-
-    h: float
-    node: Node | None       # None: the target T itself
-    ray: int | None         # the ray the move runs along (None: the goal ray)
-    aim: Point              # V, the point beside P the robot aims at (T for the target)
-
-
-# ---------------------------------------------------------------- scan geometry (step 1)
-
-def hit_offsets(obs: Observation) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Which rays hit, and their hit points relative to the robot."""
-    r = obs.ranges
-    hit = r < obs.max_range
-    cosa, sina = ring_trig(obs.angles)                # numpy's cos and sin, once per ring
-    return hit, r * cosa, r * sina
-
-
-def range_breaks(obs: Observation, gap: float, tolerance: float) -> np.ndarray:
-    """breaks[i]: rays i and i+1 (cyclically) lie in different intervals of continuity.
-
-    They do when exactly one of them hits, or when both hit, their hit points
-    are more than ``gap`` apart, and the farther ray passes beyond the
-    straight continuation of the nearer point's surface (the line through the
-    nearer hit and its other neighbour), by more than ``tolerance``.  A
-    farther hit at or before that continuation is the same surface seen at a
-    grazing angle, or a concave corner of it.
-    """
-    cosa, sina = ring_trig(obs.angles)
-    out = np.empty(len(obs.ranges), dtype=bool)
-    ring_kernels().range_breaks(obs.ranges, cosa, sina, float(obs.max_range), float(gap),
-                                float(tolerance), out)
-    return out
-
-
-def range_breaks_reference(obs: Observation, gap: float, tolerance: float) -> np.ndarray:
-    """:func:`range_breaks` in numpy, the readable statement of its compiled loop.
-
-    breaks[i]: rays i and i+1 (cyclically) lie in different intervals of continuity.
-
-    They do when exactly one of them hits, or when both hit, their hit points
-    are more than ``gap`` apart, and the farther ray passes beyond the
-    straight continuation of the nearer point's surface (the line through the
-    nearer hit and its other neighbour), by more than ``tolerance``.  A
-    farther hit at or before that continuation is the same surface seen at a
-    grazing angle, or a concave corner of it.
-    """
-    n = len(obs.ranges)
-    r = obs.ranges
-    hit, px, py = hit_offsets(obs)
-    i = np.arange(n)
-    j = (i + 1) % n
-    one = hit[i] != hit[j]
-    both = hit[i] & hit[j]
-    far_apart = np.hypot(px[j] - px[i], py[j] - py[i]) > gap
-    # the nearer point of the pair, its other neighbour, and the farther ray
-    near_is_i = r[i] <= r[j]
-    near = np.where(near_is_i, i, j)
-    far = np.where(near_is_i, j, i)
-    other = np.where(near_is_i, (i - 1) % n, (j + 1) % n)
-    ex, ey = px[near] - px[other], py[near] - py[other]      # the surface, onwards
-    elen = np.hypot(ex, ey)
-    fx, fy = np.cos(obs.angles[far]), np.sin(obs.angles[far])
-    den = fx * ey - fy * ex
-    with np.errstate(invalid="ignore", divide="ignore"):
-        t = (px[near] * ey - py[near] * ex) / den           # where the far ray meets the line
-        lam = (px[near] * fy - py[near] * fx) / den
-        off_line = np.abs(ex * (py[far] - py[near]) - ey * (px[far] - px[near])) / elen
-    meets = (np.abs(den) > 1e-12 * np.maximum(elen, 1e-300)) & (t > 0) & (lam > 0)
-    onward = (ex * (px[far] - px[near]) + ey * (py[far] - py[near])) > 0
-    continued = np.where(meets, r[far] <= t + tolerance, onward & (off_line <= tolerance))
-    continued &= hit[other] & (elen > 0)
-    return one | (both & far_apart & ~continued)
-
-
-def ltg_nodes(obs: Observation, gap: float, tolerance: float) -> list[Node]:
-    """Step 1: the nearer endpoint of every range discontinuity, with its free side."""
-    n = len(obs.ranges)
-    r = obs.ranges
-    hit = r < obs.max_range
-    breaks = range_breaks(obs, gap, tolerance)
-    x, y = obs.position
-    nodes = []
-    for i in np.flatnonzero(breaks):
-        i = int(i)
-        j = (i + 1) % n
-        if hit[i] and (not hit[j] or r[i] <= r[j]):
-            k, side = i, +1            # free space beyond ray i, counter-clockwise
-        else:
-            k, side = j, -1            # free space beyond ray j, clockwise
-        a = float(obs.angles[k])
-        nodes.append(Node(k, (x + float(r[k]) * math.cos(a), y + float(r[k]) * math.sin(a)),
-                          side))
-    return nodes
-
-
-def continuity_labels(obs: Observation, breaks: np.ndarray) -> np.ndarray:
-    """The interval of continuity of each ray that hits (-1 for rays that see nothing)."""
-    n = len(obs.ranges)
-    hit = obs.ranges < obs.max_range
-    labels = np.full(n, -1)
-    if not hit.any():
-        return labels
-    cut = np.flatnonzero(breaks)
-    if len(cut) == 0:
-        labels[hit] = 0                # one interval all the way round
-        return labels
-    order = (np.arange(n) + cut[0] + 1) % n           # start just after a break
-    labels[order] = np.cumsum(breaks[(order - 1) % n])
-    labels[~hit] = -1
-    return labels
-
-
-def free_lengths(obs: Observation, angles: np.ndarray, base: np.ndarray,
-                 standoff: float, inner: float, ignore_within: float = 0.0,
-                 widen: float = 0.0) -> np.ndarray:
-    """How far the robot may travel along each direction: the bumper of ``goal_step``.
-
-    ``base`` is the most the direction's own ray allows.  A point the straight
-    path would pass within ``inner`` of stops the travel where it would come
-    within ``standoff`` of the point, or at once (length 0) if it is nearer
-    than that already; points the path passes farther away do not stop it.
-    This is the rule of :func:`nspmr.planners.bug.boundary.goal_step`, for many
-    directions and no step limit (``tests/planners/test_tangentbug.py`` checks that
-    the two agree).  Points nearer the robot than ``ignore_within`` are
-    ignored.  ``widen`` > 0 adds ``widen`` times its range to both distances
-    for each point: between two rays of spacing ``widen`` an unseen corner
-    may stick out that much.
-    """
-    angles = np.asarray(angles, dtype=float)
-    base = np.asarray(base, dtype=float)
-    cosa, sina = ring_trig(obs.angles)
-    out = np.empty(len(base))
-    ring_kernels().free_lengths(obs.ranges, cosa, sina, float(obs.max_range), np.cos(angles),
-                                np.sin(angles), base, float(standoff), float(inner),
-                                float(ignore_within), float(widen), out)
-    return out
-
-
-def free_lengths_reference(obs: Observation, angles: np.ndarray, base: np.ndarray,
-                 standoff: float, inner: float, ignore_within: float = 0.0,
-                 widen: float = 0.0) -> np.ndarray:
-    """:func:`free_lengths` in numpy, the readable statement of its compiled loop.
-
-    How far the robot may travel along each direction: the bumper of ``goal_step``.
-
-    ``base`` is the most the direction's own ray allows.  A point the straight
-    path would pass within ``inner`` of stops the travel where it would come
-    within ``standoff`` of the point, or at once (length 0) if it is nearer
-    than that already; points the path passes farther away do not stop it.
-    This is the rule of :func:`nspmr.planners.bug.boundary.goal_step`, for many
-    directions and no step limit (``tests/planners/test_tangentbug.py`` checks that
-    the two agree).  Points nearer the robot than ``ignore_within`` are
-    ignored.  ``widen`` > 0 adds ``widen`` times its range to both distances
-    for each point: between two rays of spacing ``widen`` an unseen corner
-    may stick out that much.
-    """
-    hit, px, py = hit_offsets(obs)
-    length = np.maximum(np.asarray(base, dtype=float), 0.0)
-    hit &= obs.ranges >= ignore_within
-    if not hit.any() or len(length) == 0:
-        return length
-    hx, hy = px[hit], py[hit]
-    hr = obs.ranges[hit]
-    pad = (widen * hr)[None, :]
-    ux, uy = np.cos(angles)[:, None], np.sin(angles)[:, None]
-    along = hx[None, :] * ux + hy[None, :] * uy
-    across2 = np.maximum(hr[None, :] ** 2 - along * along, 0.0)
-    near = (along > 0) & (across2 < (inner + pad) ** 2)
-    inside = (hr < standoff)[None, :]
-    blocked = (inside & near).any(axis=1)
-    ahead = ~inside & near
-    reach2 = (standoff + pad) ** 2
-    enter = np.where(ahead, along - np.sqrt(np.maximum(reach2 - across2, 0.0)), np.inf)
-    length = np.minimum(length, enter.min(axis=1))
-    length[blocked] = 0.0
-    return np.maximum(length, 0.0)
-
-
-def aimed(obs: Observation, angle: float, reading: float, target: Point | None = None
-          ) -> Observation:
-    """The same scan, with the 'goal' moved onto the ray at ``angle`` (read ``reading``).
-
-    ``goal_step`` on it is a bumpered step along that ray: the shared bumper,
-    reused for the moves towards LTG nodes.  Without a target the aim point
-    is so far along the ray that the step never ends on it.
-    """
-    x, y = obs.position
-    if target is None:
-        target = (x + _BIG * math.cos(angle), y + _BIG * math.sin(angle))
-    return Observation(position=obs.position, goal=target, angles=obs.angles,
-                       ranges=obs.ranges, max_range=obs.max_range, goal_range=float(reading),
-                       time=obs.time, step=obs.step)
-
-
-# ---------------------------------------------------------------- the planner
 
 @dataclass
 class TangentBug(BoundaryFollowingPlanner):
@@ -404,7 +121,7 @@ class TangentBug(BoundaryFollowingPlanner):
         super().reset(start, goal)
         self.goal = (float(goal[0]), float(goal[1]))
         cfg = self.sensor()
-        self.tol = 0.5 * self.step + cfg.range * _TWO_PI / cfg.rays
+        self.tol = 0.5 * self.step + cfg.range * TWO_PI / cfg.rays
         self.max_stall = 4 + 2 * math.ceil(self.tol / (0.25 * self.step))
         self.record = math.inf            # D: d_reach + pitch/4 at the last leave
         self.hits = 0
@@ -442,25 +159,10 @@ class TangentBug(BoundaryFollowingPlanner):
 
     def candidates(self, obs: Observation) -> list[Candidate]:
         """The LTG nodes the robot can see, with their heuristic distances, best first."""
-        x = obs.position
-        t = self.goal
         out = []
         if self.goal_is_free(obs):
-            out.append(Candidate(obs.goal_distance, None, None, t))
-        n = len(obs.ranges)
-        spacing = _TWO_PI / n
-        for node in ltg_nodes(obs, self.gap, self.line_tolerance):
-            a = float(obs.angles[node.ray])
-            px, py = node.point
-            # V: s_a beside P, perpendicular to the ray to P, on the free side
-            vx = px - node.side * self.aim_clearance * math.sin(a)
-            vy = py + node.side * self.aim_clearance * math.cos(a)
-            h = math.hypot(vx - x[0], vy - x[1]) + math.hypot(t[0] - vx, t[1] - vy)
-            phi = math.atan2(vy - x[1], vx - x[0]) % _TWO_PI
-            # the first ray at or beyond the direction of V, on the free side
-            f = phi / spacing
-            k = (math.ceil(f - 1e-9) if node.side > 0 else math.floor(f + 1e-9)) % n
-            out.append(Candidate(h, node, k, (vx, vy)))
+            out.append(Candidate(obs.goal_distance, None, None, self.goal))
+        out += node_candidates(obs, self.goal, self.gap, self.line_tolerance, self.aim_clearance)
         out.sort(key=lambda c: c.h)
         return out
 
@@ -494,14 +196,14 @@ class TangentBug(BoundaryFollowingPlanner):
         free side; towards T, away from the nearest obstacle point.
         """
         n = len(obs.ranges)
-        spacing = _TWO_PI / n
+        spacing = TWO_PI / n
         if c.node is None:
             q = self.goal_step(obs)                          # shared bumper, towards T
             if q is not None:
                 return q
             g = obs.goal_bearing
             near = int(np.argmin(obs.ranges))
-            side = -1 if 0.0 < (float(obs.angles[near]) - g) % _TWO_PI < math.pi else +1
+            side = -1 if 0.0 < (float(obs.angles[near]) - g) % TWO_PI < math.pi else +1
             f = g / spacing
             first = (math.ceil(f + 1e-9) if side > 0 else math.floor(f - 1e-9)) % n
         else:
@@ -646,41 +348,12 @@ class TangentBug(BoundaryFollowingPlanner):
         self.fresh = True
 
     def blocking_ray(self, obs: Observation) -> int | None:
-        """The ray of the nearest point of the blocking obstacle, or None if none is seen.
-
-        The blocking obstacle is the one the segment [x, T] meets within the
-        range: the interval of continuity of the ring ray beside the goal ray
-        whose hit is nearest the goal ray's own hit (no farther than a
-        passable gap from it).
-        """
-        d = obs.goal_distance
-        if not obs.goal_range < min(d, obs.max_range):
-            return None                      # nothing on [x, T] as far as the robot sees
-        n = len(obs.ranges)
-        g = obs.goal_bearing
-        gx = obs.goal_range * math.cos(g)
-        gy = obs.goal_range * math.sin(g)
-        f = g / (_TWO_PI / n)
-        best, best_gap = None, self.gap
-        hit, px, py = hit_offsets(obs)
-        for k in {int(math.floor(f)) % n, int(math.ceil(f)) % n}:
-            if hit[k]:
-                e = math.hypot(px[k] - gx, py[k] - gy)
-                if e <= best_gap:
-                    best, best_gap = k, e
-        return None if best is None else self.followed_ray(obs, best)
+        """The ray of the nearest point of the blocking obstacle (see :func:`.ltg.blocking_ray`)."""
+        return blocking_ray(obs, self.gap, self.line_tolerance)
 
     def followed_ray(self, obs: Observation, ray: int | None) -> int:
-        """The ray of the nearest point of the obstacle that ``ray`` hits.
-
-        With ``ray`` None, or a ray that sees nothing: the nearest hit of all.
-        """
-        nearest = int(np.argmin(obs.ranges))
-        if ray is None or not obs.ranges[ray] < obs.max_range:
-            return nearest
-        labels = continuity_labels(obs, range_breaks(obs, self.gap, self.line_tolerance))
-        members = np.flatnonzero(labels == labels[ray])
-        return int(members[np.argmin(obs.ranges[members])])
+        """The ray of the nearest point of the obstacle ``ray`` hits (:func:`.ltg.followed_ray`)."""
+        return followed_ray(obs, ray, self.gap, self.line_tolerance)
 
     def following_side(self, position: Point, toward: float) -> str:
         """Step 3: the turn that continues the motion to goal along the obstacle at ``toward``.
@@ -694,7 +367,7 @@ class TangentBug(BoundaryFollowingPlanner):
             return self.turn
         vx, vy = self.pursued_aim
         phi = math.atan2(vy - position[1], vx - position[0])
-        delta = (phi - toward) % _TWO_PI
+        delta = (phi - toward) % TWO_PI
         return "left" if 0.0 < delta < math.pi else "right"
 
     def _boundary_following(self, obs: Observation) -> Action | None:
@@ -744,86 +417,16 @@ class TangentBug(BoundaryFollowingPlanner):
 
         Returns, per ray, the distance from T to the segment the robot can
         travel along it (inf where a cheap lower bound is already ``limit``
-        or more) and the x and y of its point nearest T; whether the ray's hit
-        lies on the followed obstacle (the interval of the nearest hit, or of
-        ``followed_ray``'s hit when that ray sees one); and the distance from
-        T to the point a standoff in front of the ray's hit (inf for rays that
-        see nothing).
+        or more) and the x and y of its point nearest T (:func:`.ltg.reach`);
+        whether the ray's hit lies on the followed obstacle (the interval of
+        the nearest hit, or of ``followed_ray``'s hit when that ray sees one:
+        :func:`.ltg.followed_rays`); and the distance from T to the point a
+        standoff in front of the ray's hit (inf for rays that see nothing).
         """
-        n = len(obs.ranges)
-        d = obs.goal_distance
-        big_r = obs.max_range
-        dist, zx, zy, front = self.reach(obs, limit)
-        labels = continuity_labels(obs, range_breaks(obs, self.gap, self.line_tolerance))
-        nearest = int(np.argmin(obs.ranges))
-        if followed_ray is not None and obs.ranges[followed_ray] < big_r:
-            nearest = followed_ray
-        followed = np.zeros(n + 1, dtype=bool)
-        if labels[nearest] >= 0:
-            followed[:n] = labels == labels[nearest]
-            ring = int(round(obs.goal_bearing / (_TWO_PI / n))) % n
-            followed[n] = followed[ring] and obs.goal_range < min(big_r, d)
+        dist, zx, zy, front = reach(obs, self.goal, self.standoff,
+                                    free_clearance(self.standoff, self.pitch), limit)
+        followed = followed_rays(obs, self.gap, self.line_tolerance, followed_ray)
         return dist, zx, zy, followed, front
-
-    def reach(self, obs: Observation, limit: float
-              ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-        """The distances and points of :meth:`free_disk` (not ``followed``), compiled.
-
-        One loop over the ring and the goal ray (:func:`nspmr.kernels.ring.free_disk`);
-        :meth:`reach_reference` is the same in numpy.
-        """
-        x, y = obs.position
-        tx, ty = self.goal[0] - x, self.goal[1] - y
-        cosa, sina = ring_trig(obs.angles)
-        gb = np.array([obs.goal_bearing])
-        m = len(obs.ranges) + 1
-        dist, zx, zy, front = np.empty(m), np.empty(m), np.empty(m), np.empty(m)
-        ring_kernels().free_disk(obs.ranges, cosa, sina, float(obs.max_range),
-                                 float(obs.goal_range), float(obs.goal_distance), float(x),
-                                 float(y), float(tx), float(ty), float(np.cos(gb)[0]),
-                                 float(np.sin(gb)[0]), float(self.standoff),
-                                 float(free_clearance(self.standoff, self.pitch)), float(limit),
-                                 dist, zx, zy, front)
-        return dist, zx, zy, front
-
-    def reach_reference(self, obs: Observation, limit: float
-                        ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-        """:meth:`reach` in numpy: the readable statement of its compiled loop."""
-        n = len(obs.ranges)
-        x, y = obs.position
-        tx, ty = self.goal[0] - x, self.goal[1] - y
-        d = obs.goal_distance
-        big_r = obs.max_range
-        s = self.standoff
-        angles = np.append(obs.angles, obs.goal_bearing)
-        reading = np.append(obs.ranges, obs.goal_range)
-        base = np.where(reading < big_r, reading - s, big_r - s)
-        if obs.goal_range > d + 1e-9:
-            base[n] = d                                      # T is visible
-        base = np.maximum(base, 0.0)
-        cosa, sina = ring_trig(obs.angles)
-        gb = np.array([obs.goal_bearing])
-        ux, uy = np.append(cosa, np.cos(gb)), np.append(sina, np.sin(gb))
-        proj = tx * ux + ty * uy
-        t = np.clip(proj, 0.0, base)
-        bound = np.hypot(tx - t * ux, ty - t * uy)           # with the unbumpered length
-        dist = np.full(n + 1, np.inf)
-        zx = np.full(n + 1, x)
-        zy = np.full(n + 1, y)
-        need = bound < limit
-        if need.any():
-            # widened by the ray spacing, so that a corner missed between two
-            # rays does not stop the leave on its ray
-            length = free_lengths_reference(obs, angles[need], base[need], s,
-                                  free_clearance(s, self.pitch), widen=_TWO_PI / n)
-            t = np.clip(proj[need], 0.0, length)
-            dist[need] = np.hypot(tx - t * ux[need], ty - t * uy[need])
-            zx[need] = x + t * ux[need]
-            zy[need] = y + t * uy[need]
-        seen = reading < big_r
-        ahead = np.maximum(reading - s, 0.0)
-        front = np.where(seen, np.hypot(tx - ahead * ux, ty - ahead * uy), np.inf)
-        return dist, zx, zy, front
 
     def _leave_test(self, obs: Observation) -> bool:
         """Step 3: leave when d_reach < d_followed; True if the robot leaves now."""

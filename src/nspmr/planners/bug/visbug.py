@@ -100,14 +100,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from nspmr.core.observation import Observation, Point, SensorConfig
+from nspmr.core.observation import Observation, Point
 from nspmr.planners.options import option
 
 from ..base import Action
 from ..lattice import DI, DJ
 from .boundary import (
     BoundaryFollower,
-    dense_ring,
     distance,
     free_clearance,
     free_travel,
@@ -123,18 +122,6 @@ _BLOCK = 8          # the scan's verdicts on lattice points are computed 8 x 8 a
 _OFFSETS = [(a, b) for a in range(_BLOCK) for b in range(_BLOCK)]
 _OFF_A = np.array([a for a, _ in _OFFSETS])
 _OFF_B = np.array([b for _, b in _OFFSETS])
-
-
-def _point_segment_distances(px, py, ax, ay, bx, by) -> np.ndarray:
-    """Distance from each point (rows) to each segment (columns)."""
-    px = px[:, None]
-    py = py[:, None]
-    ex, ey = bx - ax, by - ay
-    ee = ex * ex + ey * ey
-    t = np.where(ee > 0, ((px - ax) * ex + (py - ay) * ey) / np.where(ee > 0, ee, 1.0), 0.0)
-    t = np.clip(t, 0.0, 1.0)
-    dx, dy = px - (ax + t * ex), py - (ay + t * ey)
-    return np.sqrt(dx * dx + dy * dy)
 
 
 class _View:
@@ -184,8 +171,8 @@ class _View:
         Blocked: nearer than the threshold to the seen surface; free: inside
         the star polygon (on the robot's side of the edge of its sector) and a
         standoff clear of its open edges; unknown otherwise.  One compiled loop
-        (:func:`nspmr.kernels.ring.view_verdicts`); :meth:`verdicts_reference`
-        is the same in numpy.
+        (:func:`nspmr.kernels.ring.view_verdicts`); its numpy statement is the
+        oracle ``verdicts_reference`` of ``tests/planners/bug_oracles.py``.
         """
         step = 2.0 * math.pi / self.n
         sector = np.floor((np.arctan2(y, x) % (2.0 * math.pi)) / step).astype(np.int64) % self.n
@@ -200,24 +187,6 @@ class _View:
                                      float(self.standoff), out)
         return out
 
-    def verdicts_reference(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
-        """:meth:`verdicts` in numpy: the readable statement of its compiled loop."""
-        out = np.full(len(x), UNKNOWN)
-        clear = self._nearest_reference(x, y, self.sx0, self.sy0, self.sx1, self.sy1,
-                                        self.threshold)
-        blocked = clear < self.threshold
-        out[blocked] = BLOCKED
-        # inside the star polygon: on the robot's side of the edge of its sector
-        step = 2.0 * math.pi / self.n
-        i = np.floor((np.arctan2(y, x) % (2.0 * math.pi)) / step).astype(int) % self.n
-        j = (i + 1) % self.n
-        ex, ey = self.px[j] - self.px[i], self.py[j] - self.py[i]
-        inside = ex * (y - self.py[i]) - ey * (x - self.px[i]) > 0
-        opening = self._nearest_reference(x, y, self.ox0, self.oy0, self.ox1, self.oy1,
-                                          self.standoff)
-        out[~blocked & inside & (opening >= self.standoff)] = FREE
-        return out
-
     @staticmethod
     def _nearest(x, y, ax, ay, bx, by, reach: float) -> np.ndarray:
         """Distance from each point to the nearest segment, exact up to ``reach`` (inf beyond)."""
@@ -226,25 +195,11 @@ class _View:
         # only segments within reach of the points' bounding circle can matter
         cx, cy = float(x.mean()), float(y.mean())
         spread = float(np.hypot(x - cx, y - cy).max())
-        # the distances below, in one compiled loop (the same arithmetic as
-        # _point_segment_distances(x, y, ...)[:, near].min(1), near as in that call)
+        # the point-segment distances, in one compiled loop (its numpy statement is
+        # the oracle nearest_reference of tests/planners/bug_oracles.py)
         out = np.empty(len(x))
         ring_kernels().nearest(x, y, ax, ay, bx, by, cx, cy, spread + reach, out)
         return out
-
-    @staticmethod
-    def _nearest_reference(x, y, ax, ay, bx, by, reach: float) -> np.ndarray:
-        """:meth:`_nearest` in numpy: the readable statement of its compiled loop."""
-        if ax.size == 0:
-            return np.full(len(x), np.inf)
-        # only segments within reach of the points' bounding circle can matter
-        cx, cy = float(x.mean()), float(y.mean())
-        spread = float(np.hypot(x - cx, y - cy).max())
-        near = _point_segment_distances(np.array([cx]), np.array([cy]), ax, ay, bx, by)[0] \
-            < spread + reach
-        if not near.any():
-            return np.full(len(x), np.inf)
-        return _point_segment_distances(x, y, ax[near], ay[near], bx[near], by[near]).min(1)
 
     def segment_clearance(self, x: float, y: float, ux: float, uy: float,
                           length: float) -> float:
@@ -256,11 +211,6 @@ class _View:
         return float(np.hypot(hx - along * ux, hy - along * uy).min())
 
 
-def _copy_follower(f: BoundaryFollower, known: dict | None = None) -> BoundaryFollower:
-    """An independent copy of a follower's state (its verdicts, optionally replaced)."""
-    return f.copy(known)
-
-
 @dataclass
 class VisBug(Bug2):
     name = "visbug"
@@ -269,9 +219,7 @@ class VisBug(Bug2):
     lookahead: int = option(2000, low=0, high=10**12,
                             doc="most virtual moves of the step-4 look-ahead per decision")
 
-    def sensor(self) -> SensorConfig:
-        reach = max(self.sensor_range, 2 * self.standoff + self.step)
-        return SensorConfig(rays=self.rays or dense_ring(reach, self.standoff), range=reach)
+    dense = True                 # it sees along the contour as far as the sensor reaches
 
     def reset(self, start: Point, goal: Point) -> None:
         super().reset(start, goal)
@@ -297,12 +245,10 @@ class VisBug(Bug2):
         super()._hit(obs)
 
     def act(self, obs: Observation) -> Action:
-        if self.goal_in_reach(obs):
-            return Action.move_to(self.goal)
+        action = self.to_goal(obs)                       # step 2: along the m-line (or to T)
+        if action is not None:
+            return action
         if self.mode == "goal":
-            q = self.goal_step(obs)
-            if q is not None:
-                return Action.move_to(q)                 # step 2: along the m-line (or to T)
             self._hit(obs)                               # Bug2's hit point H_j
         if self.pending is None:                         # on a lattice point of the contour
             action = (self._goal_visible(obs) or self._to_mline(obs)
@@ -405,7 +351,7 @@ class VisBug(Bug2):
             if not all(known.get(m) or view.node_verdict(f, m) == FREE for m in line):
                 continue                                 # the line leaves the points shown free
             # replay the copy up to T_i, so the robot goes on with the follower's state there
-            g = _copy_follower(f, known)
+            g = f.copy(known)
             fake = self._virtual_observation(obs)
             for _ in range(k):
                 g.propose(fake(g.point(g.node)))
@@ -422,7 +368,7 @@ class VisBug(Bug2):
 
     def _look_ahead(self, obs: Observation, view: _View):
         """Run a copy of the follower ahead on this scan; its verdicts and the nodes it visits."""
-        scout = _copy_follower(self.follower)
+        scout = self.follower.copy()
         fake = self._virtual_observation(obs)
         nodes = [scout.node]
         for _ in range(self.lookahead):
@@ -438,8 +384,8 @@ class VisBug(Bug2):
             q = scout.propose(fake(p))
             if q is None:
                 break                                    # the contour closes (or is stuck)
-            m = segment_intersection(p, q, self.start, self.goal)
-            if m is not None and distance(m, self.goal) < self.d_hit - 1e-9:
+            cross = segment_intersection(p, q, self.start, self.goal)
+            if cross is not None and distance(cross, self.goal) < self.d_hit - 1e-9:
                 break                                    # Bug2 would test a leave here
             nodes.append(scout.node)
             self.counts["virtual_moves"] += 1
