@@ -61,6 +61,7 @@ nav:
   - Getting started: getting-started.md
   - Planners:
       - planners/index.md
+      - The Bug family, read at length: planners/bug-family.md
   - Results:
       - The paper re-run: paper.md
       - Traps: traps.md

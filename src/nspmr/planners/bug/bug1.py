@@ -47,6 +47,8 @@ from .boundary import BoundaryFollowingPlanner, distance
 
 @dataclass
 class Bug1(BoundaryFollowingPlanner):
+    """Bug1: a whole loop round each obstacle, then leave at its point nearest the goal."""
+
     name = "bug1"
     reference = "Lumelsky & Stepanov 1987, Bug1"
 

@@ -43,6 +43,8 @@ from .boundary import BoundaryFollowingPlanner, distance, segment_intersection
 
 @dataclass
 class Bug2(BoundaryFollowingPlanner):
+    """Bug2: follow each obstacle until the m-line is met again nearer the goal."""
+
     name = "bug2"
     reference = "Lumelsky & Stepanov 1987, Bug2"
 
@@ -64,8 +66,8 @@ class Bug2(BoundaryFollowingPlanner):
         if self.mode == "goal":
             self._hit(obs)                                 # the hit point H_i
         if self.pending is not None:                       # on the m-line, nearer than H_i
-            q, self.pending = self.pending, None
-            return self._leave(obs) or self._blocked_leave(obs, q) or Action.move_to(q)
+            rest, self.pending = self.pending, None
+            return self._leave(obs) or self._blocked_leave(obs, rest) or Action.move_to(rest)
         q = self.follower.propose(obs)                     # step 2: follow the boundary
         if q is None:
             return self.follower_stopped(obs, self.follower, "step 3: back at the hit point "

@@ -21,53 +21,34 @@ get at least Step nearer T than it ever got on this boundary, so each hit
 point is at least Step nearer T than the last one and the run ends.
 
 Boundary following, its loop test (step 2c) and the bumper of motion to goal
-are the shared ones of :mod:`nspmr.planners.bug.boundary`.  Where the source is
-vague, or where a robot that keeps a standoff s needs a reading of it, this
-module decides as follows (each decision is tested in ``tests/planners/test_distbug.py``):
+are the shared ones (:mod:`nspmr.planners.bug.boundary`,
+:mod:`nspmr.planners.bug.motion`).  Decisions where the source is vague, or a
+robot that keeps a standoff s needs a reading (each is tested in
+``tests/planners/test_distbug.py``; the docs page of the Bug family gives the
+reasons at length):
 
-* Step.  The source only calls it a predefined constant; we use the shorter
-  of the robot's step delta and the standoff s, the least progress the
-  shared motion to goal accepts (``leave_step`` overrides it).  With the
-  robot's step alone, a grid map's default robot of two cells (2 m) could
-  never leave through a one-cell door: on the MovingAI dev maps that gave 70
-  false ``unreachable`` verdicts in 591 rows, and none with this default.
+* Step is the shorter of the robot's step delta and s, the least progress
+  motion to goal accepts (``leave_step`` overrides it): with delta alone, a
+  grid map's robot of two cells could never leave through a one-cell door.
 * d_min(T) is recorded over the points of this boundary actually visited,
-  the hit point included, and updated before the leave test at each point.
-* F with a standoff.  Motion to goal stops a standoff short of what the scan
-  sees, so F is read as the free *travel* towards T that the bumper of
-  :func:`~nspmr.planners.bug.boundary.goal_step` allows by this scan: the goal
-  ray's reading less s (a reading at the sensor's range, nothing seen, gives
-  the range less s), shortened where obstacle points seen beside the goal ray
-  come within s of it (at the end points of a seen surface, s plus half the
-  gap between neighbouring rays there, which a corner the rays missed can
-  stand out by); it is the full distance d(x, T) when the goal ray sees
-  T (condition 2a; the last approach to T only needs the goal ray, as in
-  motion to goal).  See :func:`free_travel`.
-* The ring: F must be read as far as the sensor reaches, so the ring is a
-  multiple of 8 rays, at least 72 and enough that neighbouring rays are at
-  most s apart at the full range: 72 rays at 1 m, 112 at 5 m, 216 at 10 m
-  (``rays`` overrides it).
-* A leave also needs the first step of motion to goal to be possible
-  (``goal_step`` is not None), as in Bug1 and Bug2.
-* Boundary-following direction.  The source has the robot choose it at the
-  hit point; we use the shared fixed side ``turn`` (default: turn left, keep
-  the obstacle on the right), so that runs are comparable with Bug1 and Bug2.
-  The source's optional reversal of the following direction is not built.
-* Broken promises.  A leave promises the next hit point at d(x, T) - F or
-  nearer (0 for 2a).  The scan samples obstacles at discrete rays, so an
-  obstacle point it missed can stop motion to goal earlier.  When a hit point
-  is more than Step/2 farther than promised, the robot records a bar: from
-  then on it leaves only from points nearer T than that hit point less Step.
-  Each broken promise lowers the bar by more than Step and each kept one
-  brings the hit points Step/2 nearer T, so the run still always ends (with
-  ``reached`` or ``unreachable``, never by the step limit).
-* Stops.  Step 2c is the source's verdict, ``unreachable``, only on a loop
-  that proves it (:func:`nspmr.planners.bug.loops.loop_problem`).  A loop that
-  proves nothing (a passage narrower than the follower can pass, a loop
-  through free space or one that misses the hit point), or a follower with no
-  free neighbour, lowers the standoff and restarts DistBug from where the
-  robot stands (see :mod:`nspmr.planners.bug.boundary`); at the least standoff the
-  planner gives up (``gave_up``), naming why.
+  the hit point included, before the leave test at each point.
+* F is the free *travel* towards T that the bumper allows by this scan
+  (:func:`~nspmr.planners.bug.motion.free_travel`): d(x, T) when the goal ray
+  sees T (condition 2a), else its reading less s, cut where points seen
+  beside the goal ray come within s of it.
+* The ring is dense enough to read F as far as the sensor reaches
+  (:func:`~nspmr.planners.bug.boundary.dense_ring`; ``rays`` overrides it).
+* A leave also needs the first step of motion to goal to be possible.
+* The following side is the shared fixed ``turn`` (the source lets the
+  robot choose it; its optional reversal is not built).
+* Broken promises: a hit point more than Step/2 farther than its leave
+  promised (an obstacle point the scan missed) sets a bar: from then on the
+  robot leaves only from points nearer T than that hit point less Step, so
+  the run still ends with ``reached`` or ``unreachable``.
+* Stops: step 2c gives ``unreachable`` only on a loop that proves it
+  (:func:`nspmr.planners.bug.loops.loop_problem`); otherwise, or with a
+  follower boxed in, the standoff falls and DistBug restarts from where it
+  stands, or gives up at the least standoff (``gave_up``).
 """
 
 from __future__ import annotations
@@ -84,13 +65,14 @@ from .boundary import BoundaryFollowingPlanner, free_clearance, free_travel
 
 @dataclass
 class DistBug(BoundaryFollowingPlanner):
+    """DistBug: leave the boundary once the free range towards T promises progress."""
+
     name = "distbug"
     reference = "Kamon & Rivlin 1997, DistBug"
+    dense = True                 # F is read as far as the sensor reaches
 
     leave_step: float | None = option(None, kind="float", low=0.0, low_open=True,
                                       doc="Step of condition 2b (m); None: min(step, standoff)")
-
-    dense = True                 # F is read as far as the sensor reaches
 
     @property
     def Step(self) -> float:  # noqa: N802 - the source's name for the constant

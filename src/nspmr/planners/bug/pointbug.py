@@ -22,81 +22,38 @@ next.
 5. Target unreachable: the chosen sudden point is one already visited (the
    robot would go round the same points again), or no sudden point is left.
 
-These steps follow the source as the NSPMR paper (sec. 2) and secondary
-descriptions summarise it; the text of the source itself was not at hand,
-so its exact termination rule is read as step 5.
+The text of the source itself was not at hand: these steps follow it as the
+NSPMR paper (sec. 2) and secondary descriptions summarise it, so its exact
+termination rule is read as step 5.  Decisions (each is tested in
+``tests/planners/test_pointbug.py``; the docs page of the Bug family gives
+the reasons at length):
 
-Where the source is vague this module decides as follows (each decision is
-tested in ``tests/planners/test_pointbug.py``):
-
-* Range.  PointBug assumes an unlimited range; the NSPMR paper compares
-  against "PointBug with unlimited sensor range".  ``unlimited=True`` declares
-  a ring of range ``UNLIMITED_RANGE`` = 1e4 m, far beyond every world here, so
-  a reading below it is an obstacle and a reading equal to it is infinite.
-  The default (``unlimited=False``) uses the scenario's range d, raised to
-  2 s + step if it is shorter (s: the standoff).  With a limited range, "nothing
-  seen within d" is the sensor's infinity, so the ends of each surface at the
-  edge of the sensed disc are sudden points too, and the target counts as
-  visible when its ray reads nothing: the robot then moves d - s along it
-  (step 1 in the limited setting) and looks again.
-* The ring is dense: 360 rays by default (at least 180).  Two neighbouring
-  hits belong to one surface unless they lie farther apart than
-  max(2 s, r sin(dθ) / sin(λ - dθ)), with r the nearer reading, dθ the ray
-  spacing and λ = 10 deg.  This is the adaptive breakpoint test of range-scan
-  segmentation: a straight surface seen at up to 80 deg of incidence is not
-  broken, and a gap narrower than 2 s, which the robot could not pass, is not
-  a sudden point.
-* The sudden point is the end of the *nearer* surface at a discontinuity, its
-  free side the side of the farther (or infinite) reading.  Two neighbouring
-  hits that lie farther apart but continue one straight line (the line
-  through either hit and its other neighbour meets the other ray within 2 %
-  of its reading) are a wall seen edge-on, not a discontinuity.
-* Moving to a sudden point.  The point lies on an obstacle edge, so the robot
-  never drives onto it, and every move runs along one of its rays, shorter
-  than that ray's reading less s: it is collision-free by construction.
-  (a) Beside the edge: the robot turns from the edge's ray towards the free
-  side to the first ray j whose neighbour nearer the edge passes the edge at
-  least s away (the true corner may lie up to one ray spacing off the ray that
-  saw it), and goes on to rays that pass it at most 2 s away.  It moves along
-  ray j to s beyond the foot of the edge, or s short of the ray's reading if
-  that is nearer.  (b) If no such ray will do, something stands beside the
-  edge; the robot closes in along a ray between the edge's own ray and that
-  band, to stop 1.5 s short of the edge.  Either way the end point must be s
-  clear of the surface the scan sees and the move at least a quarter step
-  long; a sudden point that no ray can approach is skipped.
-* A move that stops short of the edge (by (b), or by a ray's reading, as
-  always happens with a limited range) is one leg of the move to that
-  sudden point.  At the next stop, if the robot sees the same sudden point
-  again, at least a quarter step nearer than before, and can approach it, it
-  moves on towards it before it chooses anew (the source moves to its chosen
-  point and only then sweeps again); otherwise it chooses anew by step 4.
-  Once beside it, the sudden point is no longer a candidate.
-* Two sudden points are the same when they lie within s + dθ (r1 + r2) of
-  each other (the standoff plus the angular resolution at the two ranges at
-  which they were seen).  When the robot turns to another sudden point (or
-  to the target), the one it moved to becomes *visited*; choosing a visited
-  one again is step 5.  So output points are more than s apart, all lie on
-  obstacle boundaries, which are bounded, the legs towards one output point
-  shrink its range by a quarter step each, and between output points the
-  moves along the target ray approach the target by d - s each.  So at one
-  standoff every run ends (see "the verdict" for what it answers).
-* The verdict.  Step 5's rule does not prove anything: it compares sudden
-  points, not the robot's states, so a sudden point chosen again from a new
-  position may still be the way on, and "no sudden point left" only says
-  that this scan shows no edge the robot can approach at its standoff.  So
-  step 5 answers ``unreachable`` only where the scan shows a closed surface
-  round the robot with the target beyond it (every ray a hit, no two
-  neighbouring hits two surfaces; :func:`enclosed`).  Otherwise the robot
-  halves its standoff, forgets its visited points and chooses again from
-  where it stands (an event ``standoff`` says why); at the least standoff,
-  the configured one over 16, it gives up (``gave_up``).  Each standoff
-  ends as the argument above says, and the standoff falls at most four
-  times, so every run ends.
+* Range: the scenario's d (at least 2 s + step, s the standoff), so the ends
+  of a surface at the edge of the sensed disc are sudden points too, and a
+  target ray that reads nothing is followed for d - s; ``unlimited=True``
+  declares the source's unlimited range (a ring of ``UNLIMITED_RANGE``).
+* Sudden points (:func:`sudden_points`): a dense ring (360 rays, at least
+  180); two neighbouring hits are one surface unless farther apart than
+  max(2 s, r sin(dθ) / sin(λ - dθ)), λ = 10 deg (the adaptive breakpoint test
+  of range-scan segmentation), or when they continue one straight line.  The
+  sudden point is the end of the nearer surface, free on the farther side.
+* Moves (:func:`approach`) run along a ray, s short of its reading and s
+  clear of the seen surface: beside the edge, s beyond its foot, or closing
+  in to 1.5 s short of it when something stands beside it.  A move that
+  stops short is one leg: the robot goes on towards the same sudden point
+  while each leg brings it a quarter step nearer.
+* Two sudden points are the same within s + dθ (r1 + r2); the one moved to
+  becomes *visited* when the robot turns elsewhere, and choosing a visited
+  one again is step 5.
+* The verdict: step 5 compares sudden points, not the robot's states, so it
+  proves nothing; it answers ``unreachable`` only where the scan shows a
+  closed surface round the robot with the target beyond it
+  (:func:`enclosed`).  Otherwise the standoff halves and the robot chooses
+  afresh, down to the configured standoff over 16 (then ``gave_up``); so
+  every run ends.
 * Steps 3 and 4 reproduce the NSPMR paper's criticism ("chooses the further
   sudden point if it appears earlier in the scan direction") only for the
-  first move.  ``choice="first"`` applies that reading to every move: the
-  first sudden point in the sweep from the target bearing that is nearer the
-  target than the robot, else the nearest one.
+  first move; ``choice="first"`` applies it to every move.
 """
 
 from __future__ import annotations
@@ -357,9 +314,11 @@ class PointBug(Planner):
         surface = seen_surface(obs, 2 * s)
         candidates = []
         for sp in sudden_points(obs, 2 * s):
-            again = self.current is not None and self._same(sp, self.current, dtheta)
-            if again and (self.arrived or sp.range > self.current[1] - min_move):
-                continue               # the one the robot stands beside, or no nearer to it
+            again = False
+            if self.current is not None and self._same(sp, self.current, dtheta):
+                again = True
+                if self.arrived or sp.range > self.current[1] - min_move:
+                    continue           # the one the robot stands beside, or no nearer to it
             move = approach(obs, sp, s, min_move, surface)
             if move is not None:
                 candidates.append((sp, move, again))

@@ -45,7 +45,8 @@ family gives the reasons at length):
   pitch/4 and moves along the ray of d_reach (or straight for T while T is a
   free node) until d(x, T) < D; motion to goal then takes only steps ending
   nearer T than D.  So D falls at every leave and every run ends; an
-  obstacle met on the leave ray starts a new episode with d_followed = D.
+  obstacle met on the leave ray starts a new episode with d_followed = D,
+  whose loop proves nothing (Z was seen).
 * Squeezed in: a follower with no free lattice point retraces the last move
   and begins again, at most 50 times per episode.
 * Stops: step 4 gives ``unreachable`` only on a loop that proves it
@@ -106,13 +107,6 @@ class TangentBug(BoundaryFollowingPlanner):
         self.line_tolerance = 0.5 * self.standoff
         self.leave_margin = 0.5 * self.pitch
 
-    def restart(self, obs: Observation) -> None:
-        """TangentBug afresh from here (after the standoff fell): motion to goal, no record."""
-        self.record = math.inf
-        self.follower = None
-        self.trail = [obs.position]
-        self._start_motion_to_goal()
-
     def sensor(self) -> SensorConfig:
         return SensorConfig(rays=self.rays or 360,
                             range=max(float(self.sensor_range), 2 * self.standoff + self.step))
@@ -124,12 +118,18 @@ class TangentBug(BoundaryFollowingPlanner):
         self.tol = 0.5 * self.step + cfg.range * TWO_PI / cfg.rays
         self.max_stall = 4 + 2 * math.ceil(self.tol / (0.25 * self.step))
         self.record = math.inf            # D: d_reach + pitch/4 at the last leave
-        self.hits = 0
         self.leaves = 0
         self.follower: BoundaryFollower | None = None
         self.trail: list[Point] = []
         self.counts = {"motion_to_goal_steps": 0, "boundary_steps": 0, "leave_steps": 0}
         self.reasons: dict[str, int] = {}
+        self._start_motion_to_goal()
+
+    def restart(self, obs: Observation) -> None:
+        """TangentBug afresh from here (after the standoff fell): motion to goal, no record."""
+        self.record = math.inf
+        self.follower = None
+        self.trail = [obs.position]
         self._start_motion_to_goal()
 
     def stats(self) -> dict:
@@ -197,7 +197,7 @@ class TangentBug(BoundaryFollowingPlanner):
         """
         n = len(obs.ranges)
         spacing = TWO_PI / n
-        if c.node is None:
+        if c.node is None or c.ray is None:
             q = self.goal_step(obs)                          # shared bumper, towards T
             if q is not None:
                 return q
@@ -248,7 +248,7 @@ class TangentBug(BoundaryFollowingPlanner):
                 break
         best_node = next((c for c in cands if c.node is not None), None)
         pursued = chosen if chosen is not None and chosen.node is not None else best_node
-        if chosen is None:
+        if chosen is None or q is None:
             reason = "no free LTG edge"
         elif chosen.h > self.h_min + self.tol:
             reason = "h increased"                         # step 2: a local minimum
@@ -328,7 +328,7 @@ class TangentBug(BoundaryFollowingPlanner):
         self.mark("hit", obs, f"H{self.hits} ({reason})")
         node = pursued.node if pursued is not None else None
         # the direction of the motion to goal that ended here: towards V (or Z)
-        if aim is None and node is not None:
+        if aim is None and pursued is not None and node is not None:
             aim = pursued.aim
         self.pursued_aim = aim if self.choose_side else None
         # the obstacle to follow: at a local minimum of motion to goal, the
@@ -387,29 +387,35 @@ class TangentBug(BoundaryFollowingPlanner):
             self.follower = BoundaryFollower(self.standoff, self.pitch, self.follow_turn)
             self.follower.begin(obs, toward)
             self.mode = "follow"
+        if self.follower is None:
+            raise PlannerError("internal error: boundary following without a follower")
         q = self.follower.propose(obs)
         if q is None:
-            if self.follower.closed_at is not None:
-                verdict = "step 4: completed a loop round the followed obstacle without " \
-                          "d_reach < d_followed"
-                if self.after_blocked_leave and loop_problem(self.follower) is None:
-                    # the one case where the source's rule is no proof (the module
-                    # docstring, "the leave"): Z was seen, but the leave ray was blocked
-                    stop = self.lower_standoff(obs, "step 4 without proof: the loop began "
-                                               "where the leave ray towards Z was blocked")
-                else:
-                    stop = self.loop_verdict(obs, self.follower, verdict)
-                return stop if stop is not None else self.act(obs)
-            if len(self.follower.path) == 1 and len(self.trail) > 1 and self.backoffs < 50:
-                # the robot squeezed into a gap the follower's lattice cannot
-                # pass (no neighbour is free): retrace the last move, start again
-                self.backoffs += 1
-                self.trail.pop()
-                self.mode = "begin"
-                return Action.move_to(self.trail[-1])
-            stop = self.follow_stuck(obs)
-            return stop if stop is not None else self.act(obs)
+            return self._follower_stopped(obs, self.follower)
         return Action.move_to(q)
+
+    def _follower_stopped(self, obs: Observation, follower: BoundaryFollower) -> Action:
+        """The follower proposes no move: step 4 on a closed loop, else it is squeezed in."""
+        if follower.closed_at is not None:
+            verdict = "step 4: completed a loop round the followed obstacle without " \
+                      "d_reach < d_followed"
+            if self.after_blocked_leave and loop_problem(follower) is None:
+                # the one case where the source's rule is no proof (the module
+                # docstring, "the leave"): Z was seen, but the leave ray was blocked
+                stop = self.lower_standoff(obs, "step 4 without proof: the loop began "
+                                           "where the leave ray towards Z was blocked")
+            else:
+                stop = self.loop_verdict(obs, follower, verdict)
+            return stop if stop is not None else self.act(obs)
+        if len(follower.path) == 1 and len(self.trail) > 1 and self.backoffs < 50:
+            # the robot squeezed into a gap the follower's lattice cannot
+            # pass (no neighbour is free): retrace the last move, start again
+            self.backoffs += 1
+            self.trail.pop()
+            self.mode = "begin"
+            return Action.move_to(self.trail[-1])
+        stop = self.follow_stuck(obs)
+        return stop if stop is not None else self.act(obs)
 
     def free_disk(self, obs: Observation, limit: float, followed_ray: int | None = None
                   ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:

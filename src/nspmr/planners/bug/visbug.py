@@ -5,14 +5,10 @@ robot navigation function", IEEE Transactions on Systems, Man, and
 Cybernetics 20(5) (1990) 1058-1069: algorithm VisBug-21, the range-sensing
 version of Bug2.
 
-VisBug-21 produces Bug2's path (see :mod:`nspmr.planners.bug.bug2`: the m-line
-from S to T, hit points H_j, boundary following, leave points L_j on the
-m-line nearer T than H_j), but the robot does not walk all of it: it uses
-its range sensor to see ahead along that path and moves straight to an
-intermediate target T_i, the farthest point of the path it can see, cutting
-off what lies between.
-
-Main body:
+VisBug-21 produces Bug2's path (:mod:`nspmr.planners.bug.bug2`), but the
+robot does not walk all of it: it uses its range sensor to see ahead along
+that path and moves straight to an intermediate target T_i, the farthest
+point of the path it can see.  Main body:
 
 1. Move towards T_i, recomputing it (procedure Compute T_i-21) after each
    move, until T is reached (stop).
@@ -33,64 +29,33 @@ Procedure Compute T_i-21, from the robot's position C:
   would follow from here, which the robot sees and can reach in a straight
   line; if none, T_i = C.
 
-Boundary following, its loop test and the bumper of motion to goal are the
-shared ones of :mod:`nspmr.planners.bug.boundary`; the class extends
-:class:`~nspmr.planners.bug.bug2.Bug2`, since VisBug-21 is defined as Bug2 with
-range sensing, and Bug2 does every step the source takes from it.  Where the
-source is vague, or a robot with a standoff s needs a reading of it, this
-module decides as follows (each decision is tested in ``tests/planners/test_visbug.py``):
+Boundary following, its loop test and the bumper are the shared ones
+(:mod:`nspmr.planners.bug.boundary`); the class extends
+:class:`~nspmr.planners.bug.bug2.Bug2`, since VisBug-21 is Bug2 with range
+sensing, and Bug2 does every step the source takes from it.  Decisions
+(each is tested in ``tests/planners/test_visbug.py``; the docs page of the
+Bug family gives the reasons at length):
 
-* "The boundary Bug2 would follow" is the contour of the shared follower (a
-  lattice of pitch s/2 at the standoff, traced with the obstacle on the
-  chosen side).  Step 4 runs a copy of the follower ahead of the robot,
-  *virtually*, deciding each lattice point from the current scan alone: a
-  point is blocked when the surface the scan sees comes within the follower's
-  threshold of it (that surface is real), free when it is that far from the
-  seen surface *and* its whole standoff disc lies in the region the scan
-  shows free (farther than s from every edge of that region that is not seen
-  surface: shadow edges and the range limit), and unknown otherwise.  The
-  look-ahead stops at the first unknown point, where the contour closes, at
-  the first virtual move that crosses the m-line nearer T than H_j (Bug2
-  would test a leave there), or after ``lookahead`` virtual moves.
-* Moves stay collision-free by construction.  A step-4 shortcut must run
-  along one of the 8 lattice directions from the robot, which are rays of the
-  ring, be shorter than that ray's reading, and pass only through lattice
-  points known free; so T_i is the farthest virtual point that lies on such
-  a line, and it is taken only if it is shorter than the virtual path.  The
-  robot then continues from T_i with the follower's state at T_i (the copy
-  replayed up to it), so the loop test (back at H_j) is the one the robot
-  would have met walking, and the verdicts it adopts are all real.  A step-3
-  shortcut runs along one of the robot's rays to where it meets the m-line,
-  at most the reading less s along it, with every obstacle point seen kept at
-  least the follower's threshold from the move.
-* A step-3 target must be a point from which the robot can go on along the
-  m-line, as at Bug2's leave point: the next step of the m-line from it keeps
-  s from every point seen and ends where the scan shows free.  (Without this,
-  the m-line just past H_j, inside the standoff of the obstacle, would be a
-  target, and every such target would be a new hit point and a new lap.)
-  Of the targets the rays give, the one nearest T is taken.  The source's
-  finer rules for choosing between m-line and boundary targets (the
-  semiplanes of the m-line) are not built: any m-line target nearer T than
-  H_j keeps Bug2's convergence argument, and it is preferred to step 4.
-* Steps 1, 3 and 4 run only when the robot stands on a lattice point of the
-  contour (always, except on an m-line crossing, where Bug2's leave test
-  runs first); not before the first hit point: motion along the m-line is
-  already straight.  They are tried in that order at every such point.
-* Step 1 needs the free travel towards T by this scan (as in DistBug,
-  :func:`nspmr.planners.bug.distbug.free_travel`) to reach T, and the first step
-  of motion to goal to be possible.  If an obstacle the scan missed stops the
-  robot anyway, the hit point may be farther from T than H_j; from then on
-  step 1 is taken only from points nearer T than that hit point less a step,
-  so the run still ends.
-* Every step-3 target is nearer T than H_j by a quarter pitch, and every hit
-  point after it lies on the m-line nearer still, so Bug2's progress argument
-  holds and the run ends in ``reached`` or ``unreachable`` (Bug2's verdict of
-  step 2; a follower boxed in on its first lattice point gives up, as in
-  Bug2, with ``gave_up``).
-* The ring: a multiple of 8 rays, at least 72 and enough that neighbouring
-  rays are at most s apart at the full range (so a wall facing the robot is
-  seen as one surface as far as the sensor reaches): 72 rays at 1 m, 112 at
-  5 m, 216 at 10 m (``rays`` overrides it).
+* "The boundary Bug2 would follow" is the shared follower's contour.  Step 4
+  runs a copy of the follower ahead, virtually, judging each lattice point by
+  the current scan alone (:class:`_View`: blocked, free only where its
+  standoff disc lies in the region the scan shows free, else unknown); the
+  look-ahead stops at an unknown point, where the contour closes, at a move
+  across the m-line nearer T than H_j, or after ``lookahead`` moves.
+* A step-4 shortcut runs along a lattice direction (a ray), shorter than its
+  reading, through points known free, and only if shorter than the contour;
+  the robot goes on with the follower's state at T_i, so the loop test is
+  the one it would have met walking.  A step-3 shortcut runs along a ray to
+  the m-line, keeping the follower's threshold from every point seen, and
+  needs the next step of the m-line from it to be possible (as at Bug2's L_j).
+* Steps 1, 3 and 4 are tried in that order on every lattice point of the
+  contour, not before the first hit point.  Step 1 needs the free travel
+  towards T (:func:`~nspmr.planners.bug.motion.free_travel`) to reach it; an
+  obstacle the scan missed sets a bar for later step-1 leaves, so the run
+  still ends.  The source's semiplane rules are not built: any m-line target
+  nearer T than H_j (by a quarter pitch) keeps Bug2's progress argument.
+* The ring is dense enough that a wall facing the robot is one surface as
+  far as the sensor reaches (:func:`~nspmr.planners.bug.boundary.dense_ring`).
 """
 
 from __future__ import annotations
@@ -213,6 +178,8 @@ class _View:
 
 @dataclass
 class VisBug(Bug2):
+    """VisBug-21: Bug2's path, cut short by intermediate targets the range sensor sees."""
+
     name = "visbug"
     reference = "Lumelsky & Skewis 1990, VisBug-21"
 
