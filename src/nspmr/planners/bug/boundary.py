@@ -296,7 +296,8 @@ class BoundaryFollowingPlanner(AdaptiveStandoff, Planner):
     def restart(self, obs: Observation) -> None:
         """Start the planner's algorithm afresh from here, as from a new start.
 
-        Called after the standoff fell (:meth:`lower_standoff`).
+        Called after the standoff fell
+        (:meth:`~nspmr.planners.bug.loops.AdaptiveStandoff.lower_standoff`).
 
         Parameters
         ----------
@@ -361,8 +362,10 @@ class BoundaryFollowingPlanner(AdaptiveStandoff, Planner):
                          verdict: str) -> Action:
         """The follower proposes no move: it is boxed in, or its loop has closed.
 
-        Boxed in, the standoff falls (:meth:`follow_stuck`); a closed loop is
-        the source's ``verdict`` if it proves it (:meth:`loop_verdict`).  Either
+        Boxed in, the standoff falls
+        (:meth:`~nspmr.planners.bug.loops.AdaptiveStandoff.follow_stuck`); a
+        closed loop is the source's ``verdict`` if it proves it
+        (:meth:`~nspmr.planners.bug.loops.AdaptiveStandoff.loop_verdict`).  Either
         way, a planner that restarts at a smaller standoff acts again at once.
 
         Parameters

@@ -11,7 +11,7 @@ from one scan, as functions of the scan alone (the planner's modes are in
 * the blocking obstacle, the one the segment [x, T] meets
   (:func:`blocking_ray`, :func:`followed_ray`);
 * the free disk, the points the robot can reach in a straight line, which
-  gives d_reach (:func:`free_lengths`, :func:`reach`, :func:`free_disk`).
+  gives d_reach (:func:`free_lengths`, :func:`reach`, :func:`followed_rays`).
 
 The robot keeps a standoff s, has a finite ring of rays and a finite step,
 so the source needs a reading:
