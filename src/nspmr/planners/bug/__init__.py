@@ -1,4 +1,10 @@
-"""The Bug family: shared boundary following (:mod:`.boundary`) and one module per planner."""
+"""The Bug family: one module per planner, and what they share.
+
+Shared: motion to goal with a bumper (:mod:`.motion`), boundary following
+(:mod:`.boundary`), when a closed loop is a proof (:mod:`.loops`); TangentBug's
+scan geometry is :mod:`.ltg`.  ``docs/planners/bug-family.md`` gives the
+reasons for each planner's decisions at length.
+"""
 
 from .bug1 import Bug1
 from .bug2 import Bug2
