@@ -24,8 +24,8 @@ Boundary following, its loop test (step 2c) and the bumper of motion to goal
 are the shared ones (:mod:`nspmr.planners.bug.boundary`,
 :mod:`nspmr.planners.bug.motion`).  Decisions where the source is vague, or a
 robot that keeps a standoff s needs a reading (each is tested in
-``tests/planners/test_distbug.py``; the docs page of the Bug family gives the
-reasons at length):
+``tests/planners/test_distbug.py``; the reasons at length are in
+``docs/planners/bug-family.md``):
 
 * Step is the shorter of the robot's step delta and s, the least progress
   motion to goal accepts (``leave_step`` overrides it): with delta alone, a

@@ -25,8 +25,8 @@ next.
 The text of the source itself was not at hand: these steps follow it as the
 NSPMR paper (sec. 2) and secondary descriptions summarise it, so its exact
 termination rule is read as step 5.  Decisions (each is tested in
-``tests/planners/test_pointbug.py``; the docs page of the Bug family gives
-the reasons at length):
+``tests/planners/test_pointbug.py``; the reasons at length are in
+``docs/planners/bug-family.md``):
 
 * Range: the scenario's d (at least 2 s + step, s the standoff), so the ends
   of a surface at the edge of the sensed disc are sudden points too, and a

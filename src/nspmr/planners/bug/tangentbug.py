@@ -22,8 +22,8 @@ disk) is :mod:`nspmr.planners.bug.ltg`; boundary following, its loop test and
 the bumper are the shared ones (:mod:`nspmr.planners.bug.boundary`).  Every
 move runs along a ray, shorter than its reading, or retraces a move made.
 Decisions for a robot with a standoff s, a ring and a step delta (each is
-tested in ``tests/planners/test_tangentbug.py``; the docs page of the Bug
-family gives the reasons at length):
+tested in ``tests/planners/test_tangentbug.py``; the reasons at length are in
+``docs/planners/bug-family.md``):
 
 * Ring: 360 rays of the scenario's range, at least 2 s + delta.
 * Moves to a node (step 2): along the first ray beyond its aim point V (s +

@@ -33,8 +33,8 @@ Boundary following, its loop test and the bumper are the shared ones
 (:mod:`nspmr.planners.bug.boundary`); the class extends
 :class:`~nspmr.planners.bug.bug2.Bug2`, since VisBug-21 is Bug2 with range
 sensing, and Bug2 does every step the source takes from it.  Decisions
-(each is tested in ``tests/planners/test_visbug.py``; the docs page of the
-Bug family gives the reasons at length):
+(each is tested in ``tests/planners/test_visbug.py``; the reasons at length are in
+``docs/planners/bug-family.md``):
 
 * "The boundary Bug2 would follow" is the shared follower's contour.  Step 4
   runs a copy of the follower ahead, virtually, judging each lattice point by
