@@ -27,18 +27,7 @@ from nspmr.planners.lattice import DI, DJ
 def goal_step_reference(obs: Observation, step: float, standoff: float,
                         inner: float | None = None,
                         min_progress: float | None = None) -> Point | None:
-    """:func:`nspmr.planners.bug.motion.goal_step` in numpy: the bumper as array expressions.
-
-    The step is at most ``step`` long and lands exactly on the goal when it is
-    nearer.  A virtual bumper keeps the robot clear of the obstacle points the
-    scan sees: a point that the straight path would pass within ``inner``
-    (default: the standoff) stops the robot where it would come within
-    ``standoff`` of it, or at once if it is nearer than that already; a point
-    the path passes farther than ``inner`` away does not stop it.  The step is refused
-    (None: this is a hit point) when it would gain less than ``min_progress``
-    (default: a quarter of a step).  Within ``standoff + step`` of the goal only the goal ray counts, so
-    that a goal near a wall can still be reached.
-    """
+    """:func:`nspmr.planners.bug.motion.goal_step` in numpy: the bumper as array expressions."""
     d = obs.goal_distance
     if d == 0.0:
         return None
@@ -74,18 +63,7 @@ def goal_step_reference(obs: Observation, step: float, standoff: float,
 
 
 def free_travel_reference(obs: Observation, standoff: float, inner: float, near: float) -> float:
-    """:func:`nspmr.planners.bug.motion.free_travel` in numpy.
-
-    This is the bumper of :func:`~nspmr.planners.bug.boundary.goal_step` applied
-    to the whole goal ray instead of one step: the goal ray's reading less
-    ``standoff`` (the whole distance to the goal when the ray sees it), cut
-    where a point seen beside the ray comes within ``standoff`` of it (plus,
-    at the end points of each seen surface, half the gap between neighbouring
-    rays at that range, which a corner between two rays can stand out by),
-    and 0 when a point already within the standoff lies ahead within
-    ``inner`` of the ray.  Points that motion to goal ignores (within
-    ``near`` of the goal, where only the goal ray counts) are ignored here too.
-    """
+    """:func:`nspmr.planners.bug.motion.free_travel` in numpy."""
     d = obs.goal_distance
     if d == 0.0:
         return 0.0
@@ -125,12 +103,7 @@ def free_travel_reference(obs: Observation, standoff: float, inner: float, near:
 # ---------------------------------------------------------------- boundary following
 
 def clearances_reference(obs: Observation, standoff: float, pitch: float) -> np.ndarray:
-    """Distance from each of the 8 lattice neighbours at ``pitch`` to the surface the scan sees.
-
-    The surface is the polyline through consecutive ray hits (joined where
-    they lie within ``standoff`` of each other), plus every hit as a point.
-    :meth:`BoundaryFollower._clearances` in numpy.
-    """
+    """``BoundaryFollower._clearances`` in numpy: each lattice neighbour's distance to the surface."""
     hit = obs.ranges < obs.max_range
     if not hit.any():
         return np.full(8, np.inf)
@@ -156,17 +129,7 @@ def clearances_reference(obs: Observation, standoff: float, pitch: float) -> np.
 # ---------------------------------------------------------------- TangentBug
 
 def range_breaks_reference(obs: Observation, gap: float, tolerance: float) -> np.ndarray:
-    """:func:`nspmr.planners.bug.ltg.range_breaks` in numpy.
-
-    breaks[i]: rays i and i+1 (cyclically) lie in different intervals of continuity.
-
-    They do when exactly one of them hits, or when both hit, their hit points
-    are more than ``gap`` apart, and the farther ray passes beyond the
-    straight continuation of the nearer point's surface (the line through the
-    nearer hit and its other neighbour), by more than ``tolerance``.  A
-    farther hit at or before that continuation is the same surface seen at a
-    grazing angle, or a concave corner of it.
-    """
+    """:func:`nspmr.planners.bug.ltg.range_breaks` in numpy."""
     n = len(obs.ranges)
     r = obs.ranges
     hit, px, py = hit_offsets(obs)
@@ -198,21 +161,7 @@ def range_breaks_reference(obs: Observation, gap: float, tolerance: float) -> np
 def free_lengths_reference(obs: Observation, angles: np.ndarray, base: np.ndarray,
                  standoff: float, inner: float, ignore_within: float = 0.0,
                  widen: float = 0.0) -> np.ndarray:
-    """:func:`nspmr.planners.bug.ltg.free_lengths` in numpy.
-
-    How far the robot may travel along each direction: the bumper of ``goal_step``.
-
-    ``base`` is the most the direction's own ray allows.  A point the straight
-    path would pass within ``inner`` of stops the travel where it would come
-    within ``standoff`` of the point, or at once (length 0) if it is nearer
-    than that already; points the path passes farther away do not stop it.
-    This is the rule of :func:`nspmr.planners.bug.boundary.goal_step`, for many
-    directions and no step limit (``tests/planners/test_tangentbug.py`` checks that
-    the two agree).  Points nearer the robot than ``ignore_within`` are
-    ignored.  ``widen`` > 0 adds ``widen`` times its range to both distances
-    for each point: between two rays of spacing ``widen`` an unseen corner
-    may stick out that much.
-    """
+    """:func:`nspmr.planners.bug.ltg.free_lengths` in numpy."""
     hit, px, py = hit_offsets(obs)
     length = np.maximum(np.asarray(base, dtype=float), 0.0)
     hit &= obs.ranges >= ignore_within
@@ -309,8 +258,7 @@ def verdicts_reference(view: _View, x: np.ndarray, y: np.ndarray) -> np.ndarray:
 
 
 def nearest_reference(x, y, ax, ay, bx, by, reach: float) -> np.ndarray:
-    """VisBug's ``_View._nearest`` in numpy: distance to the nearest segment, exact up to
-    ``reach`` (inf beyond)."""
+    """VisBug's ``_View._nearest`` in numpy: distance to the nearest segment, up to ``reach``."""
     if ax.size == 0:
         return np.full(len(x), np.inf)
     # only segments within reach of the points' bounding circle can matter
