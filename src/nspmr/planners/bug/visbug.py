@@ -5,14 +5,10 @@ robot navigation function", IEEE Transactions on Systems, Man, and
 Cybernetics 20(5) (1990) 1058-1069: algorithm VisBug-21, the range-sensing
 version of Bug2.
 
-VisBug-21 produces Bug2's path (see :mod:`nspmr.planners.bug.bug2`: the m-line
-from S to T, hit points H_j, boundary following, leave points L_j on the
-m-line nearer T than H_j), but the robot does not walk all of it: it uses
-its range sensor to see ahead along that path and moves straight to an
-intermediate target T_i, the farthest point of the path it can see, cutting
-off what lies between.
-
-Main body:
+VisBug-21 produces Bug2's path (:mod:`nspmr.planners.bug.bug2`), but the
+robot does not walk all of it: it uses its range sensor to see ahead along
+that path and moves straight to an intermediate target T_i, the farthest
+point of the path it can see.  Main body:
 
 1. Move towards T_i, recomputing it (procedure Compute T_i-21) after each
    move, until T is reached (stop).
@@ -33,64 +29,33 @@ Procedure Compute T_i-21, from the robot's position C:
   would follow from here, which the robot sees and can reach in a straight
   line; if none, T_i = C.
 
-Boundary following, its loop test and the bumper of motion to goal are the
-shared ones of :mod:`nspmr.planners.bug.boundary`; the class extends
-:class:`~nspmr.planners.bug.bug2.Bug2`, since VisBug-21 is defined as Bug2 with
-range sensing, and Bug2 does every step the source takes from it.  Where the
-source is vague, or a robot with a standoff s needs a reading of it, this
-module decides as follows (each decision is tested in ``tests/planners/test_visbug.py``):
+Boundary following, its loop test and the bumper are the shared ones
+(:mod:`nspmr.planners.bug.boundary`); the class extends
+:class:`~nspmr.planners.bug.bug2.Bug2`, since VisBug-21 is Bug2 with range
+sensing, and Bug2 does every step the source takes from it.  Decisions
+(each is tested in ``tests/planners/test_visbug.py``; the reasons at length are in
+``docs/planners/bug-family.md``):
 
-* "The boundary Bug2 would follow" is the contour of the shared follower (a
-  lattice of pitch s/2 at the standoff, traced with the obstacle on the
-  chosen side).  Step 4 runs a copy of the follower ahead of the robot,
-  *virtually*, deciding each lattice point from the current scan alone: a
-  point is blocked when the surface the scan sees comes within the follower's
-  threshold of it (that surface is real), free when it is that far from the
-  seen surface *and* its whole standoff disc lies in the region the scan
-  shows free (farther than s from every edge of that region that is not seen
-  surface: shadow edges and the range limit), and unknown otherwise.  The
-  look-ahead stops at the first unknown point, where the contour closes, at
-  the first virtual move that crosses the m-line nearer T than H_j (Bug2
-  would test a leave there), or after ``lookahead`` virtual moves.
-* Moves stay collision-free by construction.  A step-4 shortcut must run
-  along one of the 8 lattice directions from the robot, which are rays of the
-  ring, be shorter than that ray's reading, and pass only through lattice
-  points known free; so T_i is the farthest virtual point that lies on such
-  a line, and it is taken only if it is shorter than the virtual path.  The
-  robot then continues from T_i with the follower's state at T_i (the copy
-  replayed up to it), so the loop test (back at H_j) is the one the robot
-  would have met walking, and the verdicts it adopts are all real.  A step-3
-  shortcut runs along one of the robot's rays to where it meets the m-line,
-  at most the reading less s along it, with every obstacle point seen kept at
-  least the follower's threshold from the move.
-* A step-3 target must be a point from which the robot can go on along the
-  m-line, as at Bug2's leave point: the next step of the m-line from it keeps
-  s from every point seen and ends where the scan shows free.  (Without this,
-  the m-line just past H_j, inside the standoff of the obstacle, would be a
-  target, and every such target would be a new hit point and a new lap.)
-  Of the targets the rays give, the one nearest T is taken.  The source's
-  finer rules for choosing between m-line and boundary targets (the
-  semiplanes of the m-line) are not built: any m-line target nearer T than
-  H_j keeps Bug2's convergence argument, and it is preferred to step 4.
-* Steps 1, 3 and 4 run only when the robot stands on a lattice point of the
-  contour (always, except on an m-line crossing, where Bug2's leave test
-  runs first); not before the first hit point: motion along the m-line is
-  already straight.  They are tried in that order at every such point.
-* Step 1 needs the free travel towards T by this scan (as in DistBug,
-  :func:`nspmr.planners.bug.distbug.free_travel`) to reach T, and the first step
-  of motion to goal to be possible.  If an obstacle the scan missed stops the
-  robot anyway, the hit point may be farther from T than H_j; from then on
-  step 1 is taken only from points nearer T than that hit point less a step,
-  so the run still ends.
-* Every step-3 target is nearer T than H_j by a quarter pitch, and every hit
-  point after it lies on the m-line nearer still, so Bug2's progress argument
-  holds and the run ends in ``reached`` or ``unreachable`` (Bug2's verdict of
-  step 2; a follower boxed in on its first lattice point gives up, as in
-  Bug2, with ``gave_up``).
-* The ring: a multiple of 8 rays, at least 72 and enough that neighbouring
-  rays are at most s apart at the full range (so a wall facing the robot is
-  seen as one surface as far as the sensor reaches): 72 rays at 1 m, 112 at
-  5 m, 216 at 10 m (``rays`` overrides it).
+* "The boundary Bug2 would follow" is the shared follower's contour.  Step 4
+  runs a copy of the follower ahead, virtually, judging each lattice point by
+  the current scan alone (:class:`_View`: blocked, free only where its
+  standoff disc lies in the region the scan shows free, else unknown); the
+  look-ahead stops at an unknown point, where the contour closes, at a move
+  across the m-line nearer T than H_j, or after ``lookahead`` moves.
+* A step-4 shortcut runs along a lattice direction (a ray), shorter than its
+  reading, through points known free, and only if shorter than the contour;
+  the robot goes on with the follower's state at T_i, so the loop test is
+  the one it would have met walking.  A step-3 shortcut runs along a ray to
+  the m-line, keeping the follower's threshold from every point seen, and
+  needs the next step of the m-line from it to be possible (as at Bug2's L_j).
+* Steps 1, 3 and 4 are tried in that order on every lattice point of the
+  contour, not before the first hit point.  Step 1 needs the free travel
+  towards T (:func:`~nspmr.planners.bug.motion.free_travel`) to reach it; an
+  obstacle the scan missed sets a bar for later step-1 leaves, so the run
+  still ends.  The source's semiplane rules are not built: any m-line target
+  nearer T than H_j (by a quarter pitch) keeps Bug2's progress argument.
+* The ring is dense enough that a wall facing the robot is one surface as
+  far as the sensor reaches (:func:`~nspmr.planners.bug.boundary.dense_ring`).
 """
 
 from __future__ import annotations
@@ -100,14 +65,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from nspmr.core.observation import Observation, Point, SensorConfig
+from nspmr.core.observation import Observation, Point
 from nspmr.planners.options import option
 
 from ..base import Action
 from ..lattice import DI, DJ
 from .boundary import (
     BoundaryFollower,
-    dense_ring,
     distance,
     free_clearance,
     free_travel,
@@ -123,18 +87,6 @@ _BLOCK = 8          # the scan's verdicts on lattice points are computed 8 x 8 a
 _OFFSETS = [(a, b) for a in range(_BLOCK) for b in range(_BLOCK)]
 _OFF_A = np.array([a for a, _ in _OFFSETS])
 _OFF_B = np.array([b for _, b in _OFFSETS])
-
-
-def _point_segment_distances(px, py, ax, ay, bx, by) -> np.ndarray:
-    """Distance from each point (rows) to each segment (columns)."""
-    px = px[:, None]
-    py = py[:, None]
-    ex, ey = bx - ax, by - ay
-    ee = ex * ex + ey * ey
-    t = np.where(ee > 0, ((px - ax) * ex + (py - ay) * ey) / np.where(ee > 0, ee, 1.0), 0.0)
-    t = np.clip(t, 0.0, 1.0)
-    dx, dy = px - (ax + t * ex), py - (ay + t * ey)
-    return np.sqrt(dx * dx + dy * dy)
 
 
 class _View:
@@ -184,8 +136,8 @@ class _View:
         Blocked: nearer than the threshold to the seen surface; free: inside
         the star polygon (on the robot's side of the edge of its sector) and a
         standoff clear of its open edges; unknown otherwise.  One compiled loop
-        (:func:`nspmr.kernels.ring.view_verdicts`); :meth:`verdicts_reference`
-        is the same in numpy.
+        (:func:`nspmr.kernels.ring.view_verdicts`); its numpy statement is the
+        oracle ``verdicts_reference`` of ``tests/planners/bug_oracles.py``.
         """
         step = 2.0 * math.pi / self.n
         sector = np.floor((np.arctan2(y, x) % (2.0 * math.pi)) / step).astype(np.int64) % self.n
@@ -200,24 +152,6 @@ class _View:
                                      float(self.standoff), out)
         return out
 
-    def verdicts_reference(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
-        """:meth:`verdicts` in numpy: the readable statement of its compiled loop."""
-        out = np.full(len(x), UNKNOWN)
-        clear = self._nearest_reference(x, y, self.sx0, self.sy0, self.sx1, self.sy1,
-                                        self.threshold)
-        blocked = clear < self.threshold
-        out[blocked] = BLOCKED
-        # inside the star polygon: on the robot's side of the edge of its sector
-        step = 2.0 * math.pi / self.n
-        i = np.floor((np.arctan2(y, x) % (2.0 * math.pi)) / step).astype(int) % self.n
-        j = (i + 1) % self.n
-        ex, ey = self.px[j] - self.px[i], self.py[j] - self.py[i]
-        inside = ex * (y - self.py[i]) - ey * (x - self.px[i]) > 0
-        opening = self._nearest_reference(x, y, self.ox0, self.oy0, self.ox1, self.oy1,
-                                          self.standoff)
-        out[~blocked & inside & (opening >= self.standoff)] = FREE
-        return out
-
     @staticmethod
     def _nearest(x, y, ax, ay, bx, by, reach: float) -> np.ndarray:
         """Distance from each point to the nearest segment, exact up to ``reach`` (inf beyond)."""
@@ -226,25 +160,11 @@ class _View:
         # only segments within reach of the points' bounding circle can matter
         cx, cy = float(x.mean()), float(y.mean())
         spread = float(np.hypot(x - cx, y - cy).max())
-        # the distances below, in one compiled loop (the same arithmetic as
-        # _point_segment_distances(x, y, ...)[:, near].min(1), near as in that call)
+        # the point-segment distances, in one compiled loop (its numpy statement is
+        # the oracle nearest_reference of tests/planners/bug_oracles.py)
         out = np.empty(len(x))
         ring_kernels().nearest(x, y, ax, ay, bx, by, cx, cy, spread + reach, out)
         return out
-
-    @staticmethod
-    def _nearest_reference(x, y, ax, ay, bx, by, reach: float) -> np.ndarray:
-        """:meth:`_nearest` in numpy: the readable statement of its compiled loop."""
-        if ax.size == 0:
-            return np.full(len(x), np.inf)
-        # only segments within reach of the points' bounding circle can matter
-        cx, cy = float(x.mean()), float(y.mean())
-        spread = float(np.hypot(x - cx, y - cy).max())
-        near = _point_segment_distances(np.array([cx]), np.array([cy]), ax, ay, bx, by)[0] \
-            < spread + reach
-        if not near.any():
-            return np.full(len(x), np.inf)
-        return _point_segment_distances(x, y, ax[near], ay[near], bx[near], by[near]).min(1)
 
     def segment_clearance(self, x: float, y: float, ux: float, uy: float,
                           length: float) -> float:
@@ -256,22 +176,17 @@ class _View:
         return float(np.hypot(hx - along * ux, hy - along * uy).min())
 
 
-def _copy_follower(f: BoundaryFollower, known: dict | None = None) -> BoundaryFollower:
-    """An independent copy of a follower's state (its verdicts, optionally replaced)."""
-    return f.copy(known)
-
-
 @dataclass
 class VisBug(Bug2):
+    """VisBug-21: Bug2's path, cut short by intermediate targets the range sensor sees."""
+
     name = "visbug"
     reference = "Lumelsky & Skewis 1990, VisBug-21"
 
     lookahead: int = option(2000, low=0, high=10**12,
                             doc="most virtual moves of the step-4 look-ahead per decision")
 
-    def sensor(self) -> SensorConfig:
-        reach = max(self.sensor_range, 2 * self.standoff + self.step)
-        return SensorConfig(rays=self.rays or dense_ring(reach, self.standoff), range=reach)
+    dense = True                 # it sees along the contour as far as the sensor reaches
 
     def reset(self, start: Point, goal: Point) -> None:
         super().reset(start, goal)
@@ -297,12 +212,10 @@ class VisBug(Bug2):
         super()._hit(obs)
 
     def act(self, obs: Observation) -> Action:
-        if self.goal_in_reach(obs):
-            return Action.move_to(self.goal)
+        action = self.to_goal(obs)                       # step 2: along the m-line (or to T)
+        if action is not None:
+            return action
         if self.mode == "goal":
-            q = self.goal_step(obs)
-            if q is not None:
-                return Action.move_to(q)                 # step 2: along the m-line (or to T)
             self._hit(obs)                               # Bug2's hit point H_j
         if self.pending is None:                         # on a lattice point of the contour
             action = (self._goal_visible(obs) or self._to_mline(obs)
@@ -405,7 +318,7 @@ class VisBug(Bug2):
             if not all(known.get(m) or view.node_verdict(f, m) == FREE for m in line):
                 continue                                 # the line leaves the points shown free
             # replay the copy up to T_i, so the robot goes on with the follower's state there
-            g = _copy_follower(f, known)
+            g = f.copy(known)
             fake = self._virtual_observation(obs)
             for _ in range(k):
                 g.propose(fake(g.point(g.node)))
@@ -422,7 +335,7 @@ class VisBug(Bug2):
 
     def _look_ahead(self, obs: Observation, view: _View):
         """Run a copy of the follower ahead on this scan; its verdicts and the nodes it visits."""
-        scout = _copy_follower(self.follower)
+        scout = self.follower.copy()
         fake = self._virtual_observation(obs)
         nodes = [scout.node]
         for _ in range(self.lookahead):
@@ -438,8 +351,8 @@ class VisBug(Bug2):
             q = scout.propose(fake(p))
             if q is None:
                 break                                    # the contour closes (or is stuck)
-            m = segment_intersection(p, q, self.start, self.goal)
-            if m is not None and distance(m, self.goal) < self.d_hit - 1e-9:
+            cross = segment_intersection(p, q, self.start, self.goal)
+            if cross is not None and distance(cross, self.goal) < self.d_hit - 1e-9:
                 break                                    # Bug2 would test a leave here
             nodes.append(scout.node)
             self.counts["virtual_moves"] += 1
