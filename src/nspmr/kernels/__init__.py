@@ -59,7 +59,10 @@ COMPILE_S = {"rays": 4, "grid": 3, "ring": 6, "nspmr": 8, "nspmr_run": 20, "visi
              "search_lattice": 8, "search_floor": 1}
 
 _LOADED: dict[str, ModuleType] = {}
-_HELD = (signal.SIGINT, signal.SIGTERM)
+#: held while numba compiles or loads: Ctrl-C, SIGTERM, and the simulator's wall-clock
+#: timeout (SIGALRM), which raised inside numba's code generation and left a half-built
+#: library behind (the run then failed with an error instead of ``timeout``)
+_HELD = (signal.SIGINT, signal.SIGTERM, signal.SIGALRM)
 _depth = 0          # nested holds (a kernel call that compiles holds twice)
 #: what ``signal.signal`` returns: a Python handler, SIG_DFL or SIG_IGN
 _Handler = Callable[[int, FrameType | None], Any] | int | signal.Handlers
@@ -99,8 +102,8 @@ def _release() -> None:
     for sig, handler in _saved.items():
         signal.signal(sig, handler)
     _saved.clear()
-    if _pending:
-        _deliver(_pending[0])
+    if _pending:                    # an interrupt before a timeout: the user asked first
+        _deliver(min(_pending, key=_HELD.index))
 
 
 def _deliver(sig: int) -> None:

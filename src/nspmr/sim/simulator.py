@@ -212,7 +212,9 @@ def run(setup: Run, planner: Planner) -> Result:
     finally:
         alarm.cancel()
     events, bad = _events(planner)
-    if bad is not None and ep.status is not Status.ERROR:
+    # a planner the timeout stopped inside a call may be half-built: its events and stats
+    # are then dropped, and the status stays timeout
+    if bad is not None and ep.status not in (Status.ERROR, Status.TIMEOUT):
         ep.stop(Status.ERROR, bad, "error")
     return _result(setup, planner, ep, planning, sensor_cfg, events)
 
@@ -278,7 +280,7 @@ def _result(setup: Run, planner, ep: Episode, planning: float, sensor_cfg,
             stats, fault = read_stats(stats)     # JSON-ready: numpy values converted
         if fault is not None:
             stats = {}
-            if status is not Status.ERROR:
+            if status not in (Status.ERROR, Status.TIMEOUT):     # see run: a half-built planner
                 status, message = Status.ERROR, fault
     options, fault = _consult(planner.options) if hasattr(planner, "options") else ({}, None)
     if fault is not None or not isinstance(options, dict):
