@@ -1,6 +1,6 @@
 """The house's size rules (issue 18): a module a newcomer can read, a function that fits a screen.
 
-No module of the package over 450 lines, no function over 80 lines (the argument
+No module of the package over 450 lines (its import statements aside), no function over 80 lines (the argument
 parser's builder is the one exception: it is a flat list of flag declarations), and
 no module docstring over 60 lines: measurements and history belong in docs/ and
 the CHANGELOG, not in the code.
@@ -28,10 +28,24 @@ def _id(path: pathlib.Path) -> str:
     return str(path.relative_to(SRC))
 
 
+def module_lines(text: str) -> int:
+    """The module's lines, less its import statements (ruff's isort writes a long import
+    one name a line, so the import block measures the formatter, not the module)."""
+    tree = ast.parse(text)
+    imports = sum(node.end_lineno - node.lineno + 1 for node in tree.body
+                  if isinstance(node, (ast.Import, ast.ImportFrom)))
+    return len(text.splitlines()) - imports
+
+
 @pytest.mark.parametrize("path", MODULES, ids=_id)
 def test_no_module_is_longer_than_the_limit(path):
-    n = len(path.read_text().splitlines())
+    n = module_lines(path.read_text())
     assert n <= MAX_MODULE_LINES, f"{_id(path)} has {n} lines (limit {MAX_MODULE_LINES})"
+
+
+def test_an_import_block_does_not_count():
+    text = "from os import (\n    path,\n    sep,\n)\nx = 1\n"
+    assert module_lines(text) == 1
 
 
 @pytest.mark.parametrize("path", MODULES, ids=_id)
