@@ -43,7 +43,7 @@ def _is_ros_map(path: str) -> bool:
 def load_map_scenario(path: str, *, start: Point | None = None, goal: Point | None = None,
                       scen: str | None = None, row: int | None = None,
                       resolution: float | None = None, unknown: str | None = None) -> Scenario:
-    """A scenario on a map file; see :func:`load_scenario`.
+    """A scenario on a map file; see :func:`nspmr.api.load_scenario`.
 
     The robot's length follows the grid: two cells, so NSPMR's lattice (pitch
     delta/2) runs through the cell centres.  On a MovingAI map or an image the

@@ -10,23 +10,49 @@ safety margin; the message says which.
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING, Any
+from typing import Any, Protocol
 
 from nspmr.core.errors import ScenarioError
 from nspmr.core.observation import Point
 from nspmr.scenarios.fields import point
+from nspmr.world.dynamic import MovingObstacle
 from nspmr.world.grid import GridMap
 
-if TYPE_CHECKING:
-    from nspmr.scenarios.spec import Scenario
+
+class _Body(Protocol):
+    @property
+    def radius(self) -> float: ...
 
 
-def validate_placement(scen: Scenario) -> None:
+class Placed(Protocol):
+    """What the check reads of a scenario (a :class:`~nspmr.scenarios.spec.Scenario`)."""
+
+    @property
+    def name(self) -> str: ...
+    @property
+    def source(self) -> str: ...
+    @property
+    def start(self) -> Point: ...
+    @property
+    def goal(self) -> Point: ...
+    @property
+    def obstacles(self) -> tuple[tuple[Point, ...], ...]: ...
+    @property
+    def bounds(self) -> tuple[Point, Point] | None: ...
+    @property
+    def grid(self) -> GridMap | None: ...
+    @property
+    def dynamic_obstacles(self) -> tuple[MovingObstacle, ...]: ...
+    @property
+    def robot(self) -> _Body: ...
+
+
+def validate_placement(scen: Placed) -> None:
     """Check that start and goal lie in free space, strictly inside the bounds.
 
     Parameters
     ----------
-    scen : Scenario
+    scen : Placed
         Its start and goal (checked as points first: the API may hand in a NaN),
         obstacles, grid, bounds, moving obstacles at t = 0 (for the start) and
         robot radius.
@@ -61,7 +87,7 @@ def validate_placement(scen: Scenario) -> None:
         _validate_body(scen, src)
 
 
-def _validate_body(scen: Scenario, src: str) -> None:
+def _validate_body(scen: Placed, src: str) -> None:
     """A round robot's start and goal: at least its radius from every obstacle, and
     outside the grown obstacles it moves among (which add a small safety margin)."""
     import shapely

@@ -155,14 +155,8 @@ def failed_row(task: Task, status: str, message: str, wall_time_s: float | None 
 
 
 def run_task(task: Task, paths: dict[str, str] | None = None) -> dict:
-    """Run one task (in a worker) and return the row to store.
-
-    Parameters
-    ----------
-    task
-        The run to make.
-    paths
-        Maps a file of the task to a local copy of it (a Dask worker's).
+    """Run one task (in a worker) and return the row to store; the parameters are
+    :func:`ready`'s (``paths`` may be None: the task's own files).
 
     Returns
     -------

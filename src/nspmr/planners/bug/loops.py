@@ -19,15 +19,26 @@ See :mod:`nspmr.planners.bug.boundary` for the rationale of that choice.
 from __future__ import annotations
 
 import math
-from typing import TYPE_CHECKING, Protocol
+from typing import Protocol
 
 import numpy as np
 
 from nspmr.core.actions import Action
 from nspmr.core.observation import Observation, Point
 
-if TYPE_CHECKING:
-    from .boundary import BoundaryFollower
+
+class Follower(Protocol):
+    """What the loop test reads of a follower (:class:`.boundary.BoundaryFollower`): the
+    points it stood on, where it closed its loop, where it touched the surface, how far it
+    drifted from it, its narrowest passage and the standoff it keeps."""
+
+    standoff: float
+    path: list[Point]
+    closed_at: int | None
+    contact: int | None
+    drift: int
+    narrowest: float
+    narrow_at: Point | None
 
 #: the least standoff is the configured one over this (four halvings)
 FLOOR_DIVISOR = 16.0
@@ -149,7 +160,7 @@ def _throat(edge1: tuple[float, float], x1: np.ndarray, y1: np.ndarray,
     return None
 
 
-def loop_problem(follower: BoundaryFollower) -> str | None:
+def loop_problem(follower: Follower) -> str | None:
     """Why the follower's closed loop proves nothing (None: it is a proof).
 
     The loop is a proof when the follower came beside sensed obstacle surface
@@ -219,7 +230,7 @@ class AdaptiveStandoff:
         self.restart(obs)
         return None
 
-    def loop_verdict(self: _Host, obs: Observation, follower: BoundaryFollower,
+    def loop_verdict(self: _Host, obs: Observation, follower: Follower,
                      verdict: str) -> Action | None:
         """The source's rule fired on ``follower``'s loop: ``unreachable`` only if it is a proof.
 
