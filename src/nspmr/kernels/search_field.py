@@ -126,7 +126,7 @@ def _target(sc, cel, gra, here, px, py, at_node, used):
     a = (ai - ri0) * rh + aj - rj0
     b = (bi - ri0) * rh + bj - rj0
     di, dj = bi - ai, bj - aj
-    best, tx, ty, nu, found = math.inf, 0.0, 0.0, 0, False
+    best_v, tx, ty, nu, found = math.inf, 0.0, 0.0, 0, False
     for side in (1, -1):
         ni, nj = -dj * side, di * side
         c = (ai + ni - ri0) * rh + aj + nj - rj0
@@ -143,8 +143,8 @@ def _target(sc, cel, gra, here, px, py, at_node, used):
             else:
                 e0, e1 = a, b
             v, zx, zy = _min_on_edge(sc, cel, px, py, e0, e1)
-            if v < best:
-                best, tx, ty, found = v, zx, zy, True
+            if v < best_v:
+                best_v, tx, ty, found = v, zx, zy, True
                 used[0], used[1], nu = e0, e1, 2
     return found, tx, ty, nu
 

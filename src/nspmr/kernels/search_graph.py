@@ -12,8 +12,13 @@ import math
 
 import numpy as np
 from numba import njit
+from numba.extending import register_jitable
 
+from .cells import box_mask
 from .nspmr import py_hypot
+
+# the readable planners' own function, compiled where a kernel calls it
+register_jitable(box_mask)
 
 INF = 1 << 62
 AXIS = 1_000_000
@@ -36,11 +41,6 @@ G, RHS, K1, K2, OSEQ = range(5)
 # GOALW the goal edge's cost (-1: none); PEN the lattice's suspect penalty; SCR scratch
 OPEN, CUT, FLAGS, GOALW, PEN, SCR = range(6)
 BLOCKED, VISITED, GCUT = 1, 2, 4
-# the ring's sides: directions leaving east, west, north, south
-_EAST = 1 << 7 | 1 << 0 | 1 << 1
-_WEST = 1 << 3 | 1 << 4 | 1 << 5
-_NORTH = 1 << 1 | 1 << 2 | 1 << 3
-_SOUTH = 1 << 5 | 1 << 6 | 1 << 7
 #: field-dstar's 8 pairs (axis, diagonal) of consecutive neighbours, and for a neighbour
 #: in direction k the pairs that hold it (rows of PAIRS_WITH index PAIRS)
 PAIRS = np.array([[0, 1], [0, 7], [2, 3], [2, 1], [4, 5], [4, 3], [6, 7], [6, 5]],
@@ -120,20 +120,7 @@ def in_box(sc, i, j):
 def open_mask(sc, gra, u):
     """dstar-lite's bit mask of the directions k with c(u, u + DN[k]) finite."""
     i, j = gi_of(sc, u)
-    i0, j0, i1, j1 = sc[BI0], sc[BJ0], sc[BI1], sc[BJ1]
-    m = gra[OPEN, u]
-    if not (i0 < i < i1 and j0 < j < j1):
-        if not (i0 <= i <= i1 and j0 <= j <= j1):
-            return 0
-        if i == i1:
-            m &= ~_EAST
-        if i == i0:
-            m &= ~_WEST
-        if j == j1:
-            m &= ~_NORTH
-        if j == j0:
-            m &= ~_SOUTH
-    return m & ~gra[CUT, u]
+    return box_mask(gra[OPEN, u], i, j, sc[BI0], sc[BJ0], sc[BI1], sc[BJ1]) & ~gra[CUT, u]
 
 
 @njit(cache=True)

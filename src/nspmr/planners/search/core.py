@@ -45,6 +45,7 @@ from __future__ import annotations
 import heapq
 import itertools
 import math
+from typing import Any
 
 INF = math.inf
 
@@ -57,8 +58,9 @@ class IncrementalSearch:
     "key_updates".
     """
 
-    s_start = None
-    s_goal = None
+    # the vertices are the subclass's (any hashable; the grid planners use int ids)
+    s_start: Any = None
+    s_goal: Any = None
 
     # ------------------------------------------------------------ the graph (subclass)
 

@@ -6,95 +6,50 @@ and replanning in uniform and non-uniform cost environments", Journal of Field R
 extraction); first as "Field D*: an interpolation-based path planner and replanner",
 ISRR 2005.
 
-Why Field D* and not Incremental Phi* (Nash, Koenig & Likhachev, IJCAI 2009).  Both give
-any-angle paths in unknown terrain.  Field D* keeps D* Lite's graph and keys and changes
-only how rhs is computed (interpolation along the edge between two neighbours), so it
-runs on the shared core (:mod:`nspmr.planners.search.core`) and on ``dstar-lite``'s memory,
-sensing and safety rules unchanged: the one difference between the two baselines is the
-any-angle cost, which is what a comparison should isolate.  Incremental Phi* needs
-parent pointers, angle ranges and line-of-sight checks over the memory, a second kind of
-search beside the core.
+Why Field D* and not Incremental Phi* (Nash, Koenig & Likhachev, IJCAI 2009): Field D*
+keeps D* Lite's graph and keys and changes only how rhs is computed, so it runs on the
+shared core (:mod:`.core`) and on ``dstar-lite``'s memory, sensing and safety rules (this
+class is a subclass): the one difference between the two baselines is the any-angle
+cost, which is what a comparison should isolate.  Phi* would be a second kind of search.
 
-The graph.  The nodes are ``dstar-lite``'s cells (their centres; side ``cell`` =
-step / 2 by default; the same box, blocked cells, cut edges and goal vertex; this class
-is a subclass).  Field D*'s "cells" are then the *squares* between four neighbouring
-nodes.  Decision: a square is traversable (cost 1 per cell length) when its four corner
-cells are vertices not known blocked and none of its four sides and two diagonals was
-found cut by a short ray; otherwise its cost is infinite.  A path through a square lies
-inside its four corner cells, so a path never enters a cell known blocked.  Travel along
-a square's side (node to axis neighbour) costs what ``dstar-lite`` charges for that move
-(both cells free, edge not cut), not the paper's min(c, b): with min(c, b), a corridor
-one cell wide, whose side squares all touch a wall, would be closed, and Field D* would
-fail where D* Lite succeeds.  So every D* Lite move is also a Field D* move, and every
-rhs is at most D* Lite's.
+Decisions (argued in full, with the measurements behind them, in ``docs/search.md``):
 
-``ComputeCost(s, s_a, s_b)`` (Fig. 5; s_1 the axis neighbour, s_2 the diagonal one, c the
-square's cost, here 1): if g(s_1) <= g(s_2) the cheapest way out through the square is
-along the side to s_1; otherwise, with f = g(s_1) - g(s_2) (in cell lengths), if f >= c
-it is the diagonal to s_2, and else the straight line to the point at y = f / sqrt(c^2 -
-f^2) (clamped to 1) along the edge s_1 s_2, costing c sqrt(1 + y^2) + f (1 - y) + g(s_2),
-where g on the edge is interpolated linearly.  (The paper's branch through the
-neighbouring square b does not arise: with unit costs, going along b is never cheaper
-than cutting across c.)  rhs(s) = min over the 8 pairs of consecutive neighbours.
-
-Keys and units.  Costs are in integer micro-cells like ``dstar-lite``'s (an interpolated
-cost is rounded to the nearest unit), so keys compare exactly.  The last edge to the goal
-point costs its Euclidean length.  The goal distance via the goal cells is as in
-``dstar-lite``.
-
-The heuristic (decision, measured): h = ALPHA x the Euclidean distance, ALPHA = 0.45,
-not the plain Euclidean distance.  The octile distance is not a lower bound of any-angle
-costs, and the Euclidean one, though a lower bound, is not *consistent* with interpolated
-costs: an rhs set through a point z inside an edge gets a key that can be below the keys
-of both of the edge's ends (the Euclidean distance is convex, so h(z) lies below the
-interpolation of h), by up to half a cell next to the robot and 1/(8 D) cells at D cells
-from it.  Vertices then re-enter U with keys below the ones already expanded, and waves of
-rhs decreases of a few micro-cells each run through the whole search: with the plain
-Euclidean heuristic, ``paper-1``'s first 60 steps took 3.7 million expansions and 102 s
-of CPU (one vertex was expanded 2,663 times, its g falling by 1 to 900 micro-cells each
-time), and the unreachable ``corridor`` 15.6 s.  With h scaled by ALPHA <= 1/2 the keys
-are monotone: when an expanded u lowers rhs(s), key(s) - key(u) is at least, in cells,
-1 - ALPHA (s's side to u), sqrt 2 (1 - ALPHA) (its diagonal to u),
-sqrt(1 - f^2) - ALPHA >= 1/sqrt 2 - ALPHA (u the higher end of an interpolated edge,
-f = g(u) - g(other) < 1/sqrt 2, else the move is the plain diagonal) or
-1 - 2 ALPHA (u the lower, diagonal end: (1 - ALPHA)|s z| + (1 - y)(f - ALPHA) with
-|s z| >= 1); 0.45 leaves 0.1 cell, far above the rounding.  So each vertex is expanded
-at most twice per search, as in D* Lite.  The cost is a less focused search:
-``paper-1`` takes 69,101 expansions against D* Lite's 10,031 (2.6 s of CPU against
-0.42 s).  ALPHA x Euclid is a metric, so k_m's update stays a lower bound.
-
-The core.  Field D*'s rhs is not a sum c(s, s') + g(s') over single edges, so three of
-the core's steps are overridden: ``min_successor`` (rhs from scratch, Fig. 5 over the 8
-pairs), ``relax_predecessors`` (g(u) fell: rhs(s) = min(rhs(s), ComputeCost of the pairs
-of s that contain u), the optimisation of the paper's sec. 3.3) and
-``repair_predecessors`` / ``update_edge`` (g(u) rose, or a cost changed: the rhs of every
-node that may have leant on it is computed again from scratch).  A cut edge also changes
-the squares beside it, whose other corners are updated too.
-
-Motion (sec. 4, path extraction, as the robot's sensing allows).  At a node, the robot
-takes the best of the options of rhs(s_start) (along a side, the diagonal, or the
-interpolated point on an edge s_1 s_2).  From a point on an edge (where an interpolated
-move ends), the next point is the cheapest exit from the two squares beside that edge:
-for each of their other edges, the point z minimising |y z| + g(z) (g interpolated along
-the edge), found by golden-section search (the function is convex).  Safety, decisions:
-(a) a move along one of the 8 lattice directions is checked by its own ray exactly as in
-``dstar-lite`` (a short ray cuts the edge and the robot replans); (b) a move at any other
-angle needs the two rays on each side of it to read longer than the move by the arc the
-ray gap spans at that length (the house rule for a corner standing out between two
-rays, as in TangentBug's bumper); when they do not, the robot takes ``dstar-lite``'s
-lattice move from a node, or, on an edge, moves along the edge to its nearer end (an
-axis direction, checked by its own ray).  Rule (b) is a margin, not a proof: an
-obstacle thinner than the ray gap could still stand between the rays.  The tests check
-every trajectory for collisions independently.  The last move onto the goal is
-``dstar-lite``'s (from a goal cell, along a free goal ray).
-
-Unreachable.  Every ``dstar-lite`` move is also a Field D* move (above), so every rhs is at
-most ``dstar-lite``'s on the same memory: when rhs(s_start) is infinite, it is infinite for
-``dstar-lite`` too, and the answer is that planner's proven ``unreachable``.  A broken
-invariant (rhs finite but no successor; more than 8 replans in one step) raises
-``PlannerError`` (status ``error``), as in ``dstar-lite``; the one heuristic stop is a robot
-on an edge whose nearer end's ray reads blocked (only if something moved there).  The top
-of each step (locate, last move onto the goal, scan, search) is ``DStarLite.sense``.
+* The graph.  The nodes are ``dstar-lite``'s cells; Field D*'s "cells" are the *squares*
+  between four neighbouring nodes, traversable (cost 1 per cell length) when their four
+  corner cells are vertices not known blocked and none of their four sides and two
+  diagonals was cut by a short ray.  Travel along a square's side costs what
+  ``dstar-lite`` charges for that move, not the paper's min(c, b) (which would close a
+  corridor one cell wide): every D* Lite move is a Field D* move, so every rhs is at
+  most D* Lite's.
+* ``ComputeCost(s, s_a, s_b)`` is Fig. 5 with c = 1 (the branch through the neighbouring
+  square b never wins with unit costs); rhs(s) is the minimum over the 8 pairs of
+  consecutive neighbours.  Costs are ``dstar-lite``'s integer micro-cells (an interpolated
+  cost rounded to the nearest unit), so keys compare exactly; the last edge to the goal
+  point costs its Euclidean length.
+* The heuristic: h = ALPHA x the Euclidean distance, ALPHA = 0.45.  The plain Euclidean
+  distance is not consistent with interpolated costs (an rhs set through a point inside
+  an edge can get a key below both ends' keys), and waves of tiny rhs decreases then ran
+  through the whole search; with ALPHA <= 1/2 the keys are monotone, so each vertex is
+  expanded at most twice per search, as in D* Lite.  ALPHA x Euclid is a metric, so
+  k_m's update stays a lower bound.
+* The core.  Field D*'s rhs is no sum over single edges, so ``min_successor``,
+  ``relax_predecessors`` (the optimisation of the paper's sec. 3.3) and
+  ``repair_predecessors`` / ``update_edge`` are overridden; a cut edge also updates the
+  other corners of the squares beside it.
+* Motion (sec. 4).  At a node the robot takes the best option of rhs(s_start); from a
+  point on an edge, the cheapest exit from the two squares beside it (golden-section
+  search: the function is convex).  The g values a move reads are made exact first
+  (:meth:`FieldDStar.settle`).
+* Safety: (a) a move along one of the 8 lattice directions is checked by its own ray, as
+  in ``dstar-lite``; (b) a move at another angle needs the two rays on each side of it
+  to read longer than the move by the arc the ray gap spans at that length, else the
+  robot takes ``dstar-lite``'s lattice move (or, on an edge, moves along it to its nearer
+  end).  Rule (b) is a margin, not a proof: the tests check every trajectory for
+  collisions independently.
+* Unreachable: rhs(s_start) infinite is ``dstar-lite``'s proven ``unreachable`` (every
+  D* Lite move is a Field D* move).  A broken invariant raises ``PlannerError``; the one
+  heuristic stop is a robot on an edge whose nearer end's ray reads blocked.  The top of
+  each step (locate, last move onto the goal, scan, search) is ``DStarLite.sense``.
 """
 
 from __future__ import annotations
@@ -107,8 +62,9 @@ from nspmr.core.observation import Observation
 
 from ..base import Action
 from ..lattice import AXIS, DIAG
-from .core import INF
-from .dstar_lite import DN, GOAL, OFF, DStarLite, W, ij, vertex
+from .core import INF, IncrementalSearch
+from .dstar_lite import DStarLite
+from .graph import DN, GOAL, OFF, W, ij, vertex
 
 # the 8 pairs (axis direction, diagonal direction) of consecutive neighbours
 PAIRS = tuple((a, (a + d) % 8) for a in (0, 2, 4, 6) for d in (1, -1))
@@ -141,21 +97,14 @@ class FieldDStar(DStarLite):
 
     # ------------------------------------------------------------ heuristic and keys
 
-    def h(self, a, b) -> int:
-        """ALPHA x the Euclidean distance between two nodes (floored); via the goal cells."""
-        if a == GOAL:
-            a, b = b, a
-        if b == GOAL:
-            if a == GOAL:
-                return 0
-            return min(self.h(a, c) + w for c, w in self.goal_cells.items())
+    def cell_h(self, a: int, b: int) -> int:
+        """ALPHA x the Euclidean distance between two nodes (floored)."""
         ai, aj = divmod(a, W)
         bi, bj = divmod(b, W)
         return math.floor(_H_SCALE * math.hypot(ai - bi, aj - bj))
 
-    def calculate_key(self, s) -> tuple:
-        m = min(self.g.get(s, INF), self.rhs.get(s, INF))
-        return (m + self.h(self.s_start, s) + self.k_m, m)
+    # the core's key: dstar-lite's inlines the octile distance
+    calculate_key = IncrementalSearch.calculate_key
 
     # ------------------------------------------------------------ Fig. 5: ComputeCost
 
@@ -295,7 +244,8 @@ class FieldDStar(DStarLite):
         the two squares beside a b, by |p z| + g(z); (value, z, the edge's two nodes)."""
         (ai, aj), (bi, bj) = ij(a), ij(b)
         di, dj = bi - ai, bj - aj                       # the edge's direction (axis)
-        best, best_z, used = INF, None, ()
+        best, best_z = INF, None
+        used: tuple[int, ...] = ()
         for side in (1, -1):
             ni, nj = -dj * side, di * side              # normal towards this square
             c, d = vertex(ai + ni, aj + nj), vertex(bi + ni, bj + nj)
@@ -424,7 +374,8 @@ class FieldDStar(DStarLite):
 
     def node_target(self, s):
         """The best option of rhs(s): a point in cell units, or None for the goal edge."""
-        best, target, used = INF, None, ()
+        best, target = INF, None
+        used: tuple[int, ...] = ()
         for ka, kd in PAIRS:
             v, y = self.compute_cost(s, ka, kd)
             if v < best:
