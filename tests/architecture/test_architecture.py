@@ -70,7 +70,7 @@ def test_planners_never_import_the_world(path):
 def test_every_registered_planner_lives_in_its_own_module():
     # planners/<family>/<algorithm>.py, or planners/<algorithm>.py for a family of one
     shared = {"__init__", "base", "boundary", "loops", "options", "registry", "lattice", "core",
-              "twin"}
+              "twin", "graph"}
     modules = {cls.__module__ for cls in PLANNERS.values()}
     assert len(modules) == len(PLANNERS), "one module per planner"
     files = {".".join(p.relative_to(SRC).with_suffix("").parts)

@@ -39,6 +39,17 @@ def _point_touches(occ, px, py, nx, ny):
     return False
 
 
+@njit(cache=True, inline="always")
+def _axis_walk(p, d, i):
+    """One axis of the walk from cell i at coordinate p: (the step, t at the next cell face,
+    t per cell)."""
+    if d > 0.0:
+        return 1, (i + 1.0 - p) / d, 1.0 / d
+    if d < 0.0:
+        return -1, (i - p) / d, -1.0 / d
+    return 0, math.inf, math.inf
+
+
 @njit(cache=True)
 def _walk(px, py, dx, dy, tmax, occ, nx, ny):
     """Entry parameter of the first blocked cell whose interior the ray crosses, or inf."""
@@ -46,18 +57,8 @@ def _walk(px, py, dx, dy, tmax, occ, nx, ny):
     j = int(math.floor(py))
     if _blocked(occ, i, j, nx, ny):
         return 0.0
-    if dx > 0.0:
-        sx, tmx, tdx = 1, (i + 1.0 - px) / dx, 1.0 / dx
-    elif dx < 0.0:
-        sx, tmx, tdx = -1, (i - px) / dx, -1.0 / dx
-    else:
-        sx, tmx, tdx = 0, math.inf, math.inf
-    if dy > 0.0:
-        sy, tmy, tdy = 1, (j + 1.0 - py) / dy, 1.0 / dy
-    elif dy < 0.0:
-        sy, tmy, tdy = -1, (j - py) / dy, -1.0 / dy
-    else:
-        sy, tmy, tdy = 0, math.inf, math.inf
+    sx, tmx, tdx = _axis_walk(px, dx, i)
+    sy, tmy, tdy = _axis_walk(py, dy, j)
     while True:
         if tmx <= tmy:
             t = tmx

@@ -55,6 +55,34 @@ def _ray_edge(ox, oy, dx, dy, ax, ay, bx, by):
     return max(lo, 0.0)
 
 
+@njit(cache=True, inline="always")
+def _clip(o, d, lo, hi, t0, t1):
+    """The parameter interval [t0, t1] of the ray o + t d (one axis) within [lo, hi].
+
+    Empty (t0 > t1) when the ray runs parallel to the slab outside it.
+    """
+    if d != 0.0:
+        ta = (lo - o) / d
+        tb = (hi - o) / d
+        if ta > tb:
+            ta, tb = tb, ta
+        return max(t0, ta), min(t1, tb)
+    if o < lo or o > hi:
+        return math.inf, -math.inf
+    return t0, t1
+
+
+@njit(cache=True, inline="always")
+def _axis_walk(p, d, c, g0, h, t0):
+    """One axis of the walk from cell c, entered at t0 at coordinate p: (the step, t at the
+    next cell face, t per cell)."""
+    if d > 0.0:
+        return 1, t0 + ((g0 + (c + 1) * h) - p) / d, h / d
+    if d < 0.0:
+        return -1, t0 + ((g0 + c * h) - p) / d, -h / d
+    return 0, math.inf, math.inf
+
+
 @njit(cache=True)
 def _first_hit(ox, oy, dx, dy, tmax, ex1, ey1, ex2, ey2, cell_start, cell_items,
                gx0, gy0, h, nx, ny, stamp, mark):
@@ -64,60 +92,16 @@ def _first_hit(ox, oy, dx, dy, tmax, ex1, ey1, ex2, ey2, cell_start, cell_items,
     """
     best = math.inf
     # clip the ray to the grid box [gx0, gx0 + nx h] x [gy0, gy0 + ny h]
-    gx1 = gx0 + nx * h
-    gy1 = gy0 + ny * h
-    t0 = 0.0
-    t1 = tmax
-    if dx != 0.0:
-        ta = (gx0 - ox) / dx
-        tb = (gx1 - ox) / dx
-        if ta > tb:
-            ta, tb = tb, ta
-        t0 = max(t0, ta)
-        t1 = min(t1, tb)
-    elif ox < gx0 or ox > gx1:
-        return best
-    if dy != 0.0:
-        ta = (gy0 - oy) / dy
-        tb = (gy1 - oy) / dy
-        if ta > tb:
-            ta, tb = tb, ta
-        t0 = max(t0, ta)
-        t1 = min(t1, tb)
-    elif oy < gy0 or oy > gy1:
-        return best
+    t0, t1 = _clip(ox, dx, gx0, gx0 + nx * h, 0.0, tmax)
+    t0, t1 = _clip(oy, dy, gy0, gy0 + ny * h, t0, t1)
     if t0 > t1:
         return best
     px = ox + t0 * dx
     py = oy + t0 * dy
-    cx = int(math.floor((px - gx0) / h))
-    cy = int(math.floor((py - gy0) / h))
-    cx = min(max(cx, 0), nx - 1)
-    cy = min(max(cy, 0), ny - 1)
-    if dx > 0.0:
-        stepx = 1
-        tmx = t0 + ((gx0 + (cx + 1) * h) - px) / dx
-        tdx = h / dx
-    elif dx < 0.0:
-        stepx = -1
-        tmx = t0 + ((gx0 + cx * h) - px) / dx
-        tdx = -h / dx
-    else:
-        stepx = 0
-        tmx = math.inf
-        tdx = math.inf
-    if dy > 0.0:
-        stepy = 1
-        tmy = t0 + ((gy0 + (cy + 1) * h) - py) / dy
-        tdy = h / dy
-    elif dy < 0.0:
-        stepy = -1
-        tmy = t0 + ((gy0 + cy * h) - py) / dy
-        tdy = -h / dy
-    else:
-        stepy = 0
-        tmy = math.inf
-        tdy = math.inf
+    cx = min(max(int(math.floor((px - gx0) / h)), 0), nx - 1)
+    cy = min(max(int(math.floor((py - gy0) / h)), 0), ny - 1)
+    stepx, tmx, tdx = _axis_walk(px, dx, cx, gx0, h, t0)
+    stepy, tmy, tdy = _axis_walk(py, dy, cy, gy0, h, t0)
     while True:
         c = cy * nx + cx
         for k in range(cell_start[c], cell_start[c + 1]):

@@ -113,14 +113,22 @@ def bumper(ranges, cosa, sina, max_range, ux, uy, standoff, inner, length):
 
 
 @njit(cache=True, error_model="numpy")
-def free_travel(ranges, cosa, sina, max_range, ux, uy, d, standoff, inner, near, length):
-    """The cut of :func:`nspmr.planners.bug.boundary.free_travel` on ``length``; -1.0 for 0."""
+def _points(ranges, cosa, sina):
+    """Every reading as a point relative to the robot (hit or not): (x, y) arrays."""
     n = ranges.shape[0]
     px = np.empty(n)
     py = np.empty(n)
     for i in range(n):
         px[i] = ranges[i] * cosa[i]
         py[i] = ranges[i] * sina[i]
+    return px, py
+
+
+@njit(cache=True, error_model="numpy")
+def free_travel(ranges, cosa, sina, max_range, ux, uy, d, standoff, inner, near, length):
+    """The cut of :func:`nspmr.planners.bug.boundary.free_travel` on ``length``; -1.0 for 0."""
+    n = ranges.shape[0]
+    px, py = _points(ranges, cosa, sina)
     # nxt[i]: hits i and i+1 are close enough to be one surface
     nxt = np.zeros(n, dtype=np.bool_)
     for i in range(n):
@@ -158,11 +166,7 @@ def free_travel(ranges, cosa, sina, max_range, ux, uy, d, standoff, inner, near,
 def range_breaks(ranges, cosa, sina, max_range, gap, tolerance, out):
     """TangentBug's ``range_breaks``: out[i] when rays i and i+1 are in different intervals."""
     n = ranges.shape[0]
-    px = np.empty(n)
-    py = np.empty(n)
-    for i in range(n):
-        px[i] = ranges[i] * cosa[i]
-        py[i] = ranges[i] * sina[i]
+    px, py = _points(ranges, cosa, sina)
     for i in range(n):
         j = i + 1 if i + 1 < n else 0
         hi = ranges[i] < max_range

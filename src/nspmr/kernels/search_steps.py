@@ -229,14 +229,10 @@ def _entering(sc, gra, cel, old, near, goal, eu, ev, ec, n):
 
 
 @njit(cache=True)
-def learn(sc, cel, gra, gc, fp, hp, cells, edges, goal_edge):
-    """``learn``: change_costs (Fig. 4's scan of changed edge costs) and the search.
-
-    ``cells`` (local indices, sorted), ``edges`` (pairs of local indices), ``goal_edge``
-    (a local index or -1).  The region must already hold the new box, widened by 2.
-    """
-    goal = goal_of(sc)
-    move_start(sc, gc, fp)
+def _boxes(sc, cells, edges):
+    """``change_costs``'s boxes: (old: the box now, core: the core grown by the cells and
+    the edges' cells, new: that core widened by one, near: old widened by one, within new,
+    whether the box grew)."""
     nc = cells.shape[0]
     ne = edges.shape[0]
     old = np.empty(4, dtype=np.int64)
@@ -256,6 +252,15 @@ def learn(sc, cel, gra, gc, fp, hp, cells, edges, goal_edge):
     near[2], near[3] = min(new[2], old[2] + 1), min(new[3], old[3] + 1)
     grew = nc + ne > 0 and not (new[0] == old[0] and new[1] == old[1] and new[2] == old[2]
                                 and new[3] == old[3])
+    return old, core, new, near, grew
+
+
+@njit(cache=True)
+def _record(sc, cel, gra, cells, edges, goal_edge, goal, old, near, grew):
+    """Every directed edge whose cost may change, with its old cost c_old: (eu, ev, ec, n),
+    the edges (eu[e], ev[e]) of cost ec[e] for e < n, in ``change_costs``'s order."""
+    nc = cells.shape[0]
+    ne = edges.shape[0]
     cap = 30 * nc + 2 * ne + 4
     if grew:
         cap += 8 * (2 * (near[2] - near[0] + near[3] - near[1]) + 8)
@@ -278,12 +283,18 @@ def learn(sc, cel, gra, gc, fp, hp, cells, edges, goal_edge):
         n = _consider(sc, gra, edges[e, 0], edges[e, 1], goal, eu, ev, ec, n)
     if goal_edge >= 0:
         n = _consider(sc, gra, goal_edge, goal, goal, eu, ev, ec, n)
-    if nc + ne > 0:
-        if grew:
-            n = _entering(sc, gra, cel, old, near, goal, eu, ev, ec, n)
-        sc[CI0], sc[CJ0], sc[CI1], sc[CJ1] = core[0], core[1], core[2], core[3]
-        sc[BI0], sc[BJ0], sc[BI1], sc[BJ1] = new[0], new[1], new[2], new[3]
-    for e in range(n):                            # the scratch marks go again
+    if nc + ne > 0 and grew:
+        n = _entering(sc, gra, cel, old, near, goal, eu, ev, ec, n)
+    return eu, ev, ec, n
+
+
+@njit(cache=True)
+def _apply(sc, gra, cells, edges, goal_edge, eu, ev, n):
+    """The new knowledge into the graph: the scratch marks of the recorded edges go, the
+    cells are blocked and closed, the edges and the goal edge cut."""
+    nc = cells.shape[0]
+    ne = edges.shape[0]
+    for e in range(n):
         u, v = eu[e], ev[e]
         gra[SCR, u] = 0
         gra[SCR, v] = 0
@@ -304,6 +315,38 @@ def learn(sc, cel, gra, gc, fp, hp, cells, edges, goal_edge):
     if goal_edge >= 0:
         gra[FLAGS, goal_edge] |= GCUT
         sc[GECUT] += 1
+
+
+@njit(cache=True)
+def _cut_squares(sc, cel, gra, gc, fp, hp, edges, mt, mc):
+    """Field D*'s ``learn``: the other corners of the squares beside each cut edge."""
+    for e in range(edges.shape[0]):
+        u, v = edges[e, 0], edges[e, 1]
+        ui, uj = gi_of(sc, u)
+        vi, vj = gi_of(sc, v)
+        for ci in range(min(ui, vi) - 1, max(ui, vi) + 2):
+            for cj in range(min(uj, vj) - 1, max(uj, vj) + 2):
+                s = (ci - sc[RI0]) * sc[RH] + cj - sc[RJ0]
+                if s != u and s != v:
+                    hp = update_state(sc, cel, gra, gc, fp, hp, s, mt, mc)
+    return hp
+
+
+@njit(cache=True)
+def learn(sc, cel, gra, gc, fp, hp, cells, edges, goal_edge):
+    """``learn``: change_costs (Fig. 4's scan of changed edge costs) and the search.
+
+    ``cells`` (local indices, sorted), ``edges`` (pairs of local indices), ``goal_edge``
+    (a local index or -1).  The region must already hold the new box, widened by 2.
+    """
+    goal = goal_of(sc)
+    move_start(sc, gc, fp)
+    old, core, new, near, grew = _boxes(sc, cells, edges)
+    eu, ev, ec, n = _record(sc, cel, gra, cells, edges, goal_edge, goal, old, near, grew)
+    if cells.shape[0] + edges.shape[0] > 0:
+        sc[CI0], sc[CJ0], sc[CI1], sc[CJ1] = core[0], core[1], core[2], core[3]
+        sc[BI0], sc[BJ0], sc[BI1], sc[BJ1] = new[0], new[1], new[2], new[3]
+    _apply(sc, gra, cells, edges, goal_edge, eu, ev, n)
     mt = np.empty(16, dtype=np.int64)
     mc = np.empty(16, dtype=np.int64)
     for e in range(n):
@@ -312,15 +355,7 @@ def learn(sc, cel, gra, gc, fp, hp, cells, edges, goal_edge):
             continue
         hp = update_edge(sc, cel, gra, gc, fp, hp, u, v, c_old, dstar_cost(sc, gra, u, v), mt, mc)
     if sc[KIND] == FIELD:                       # KIND: Field D*'s squares beside a cut edge
-        for e in range(ne):
-            u, v = edges[e, 0], edges[e, 1]
-            ui, uj = gi_of(sc, u)
-            vi, vj = gi_of(sc, v)
-            for ci in range(min(ui, vi) - 1, max(ui, vi) + 2):
-                for cj in range(min(uj, vj) - 1, max(uj, vj) + 2):
-                    s = (ci - sc[RI0]) * sc[RH] + cj - sc[RJ0]
-                    if s != u and s != v:
-                        hp = update_state(sc, cel, gra, gc, fp, hp, s, mt, mc)
+        hp = _cut_squares(sc, cel, gra, gc, fp, hp, edges, mt, mc)
     return compute_shortest_path(sc, cel, gra, gc, fp, hp)
 
 

@@ -1,11 +1,11 @@
 """Compiled twins of the grid optimum's line of sight, graph build and search.
 
-Each function here is a line-for-line twin of the readable one of the same
-name in :mod:`nspmr.evaluation.grid_optimum` (the reference, selected with
-``NSPMR_REFERENCE=1``); ``tests/evaluation/test_grid_optimum.py`` demands
-identical results.  Only the containers differ: the build grows its edge
-arrays by doubling, and A* keeps its own binary heap of (f, node) keys, which
-pops in the same order as :mod:`heapq` because the keys are distinct.
+Line of sight is the readable text itself (:mod:`nspmr.kernels.sight`), compiled.  The
+graph build and A* are line-for-line twins of the readable functions of the same name in
+:mod:`nspmr.evaluation.grid_optimum` (the reference, selected with ``NSPMR_REFERENCE=1``);
+``tests/evaluation/test_grid_optimum.py`` demands identical results.  Only the containers
+differ: the build grows its edge arrays by doubling, and A* keeps its own binary heap of
+(f, node) keys, which pops in the same order as :mod:`heapq` because the keys are distinct.
 """
 
 from __future__ import annotations
@@ -14,83 +14,15 @@ import math
 
 import numpy as np
 from numba import njit
+from numba.extending import register_jitable
 
+from . import sight
 
-@njit(cache=True, inline="always")
-def blocked_at(occ, i, j):
-    ny, nx = occ.shape
-    if i < 0 or j < 0 or i >= nx or j >= ny:
-        return True
-    return occ[j, i]
-
-
-@njit(cache=True)
-def _vertex_ok(occ, x, y, sx, sy):
-    ll = blocked_at(occ, x - 1, y - 1)
-    lr = blocked_at(occ, x, y - 1)
-    ul = blocked_at(occ, x - 1, y)
-    ur = blocked_at(occ, x, y)
-    if sy == 0:
-        return (not ul and not ur) or (not ll and not lr)
-    if sx == 0:
-        return (not ll and not ul) or (not lr and not ur)
-    if sx == sy:
-        return (not ul) or (not lr)
-    return (not ll) or (not ur)
-
-
-@njit(cache=True)
-def line_of_sight(occ, ax, ay, bx, by):
-    dx = bx - ax
-    dy = by - ay
-    sx = (1 if dx > 0 else 0) - (1 if dx < 0 else 0)
-    sy = (1 if dy > 0 else 0) - (1 if dy < 0 else 0)
-    if sx == 0 and sy == 0:
-        return True
-    on_x = sx == 0 and ax == math.floor(ax)
-    on_y = sy == 0 and ay == math.floor(ay)
-    ci = int(math.floor(ax)) if sx >= 0 else int(math.ceil(ax)) - 1
-    cj = int(math.floor(ay)) if sy >= 0 else int(math.ceil(ay)) - 1
-    adx = abs(dx)
-    ady = abs(dy)
-    while True:
-        if on_x:
-            if blocked_at(occ, ci - 1, cj) and blocked_at(occ, ci, cj):
-                return False
-        elif on_y:
-            if blocked_at(occ, ci, cj - 1) and blocked_at(occ, ci, cj):
-                return False
-        elif blocked_at(occ, ci, cj):
-            return False
-        nxl = ci + 1 if sx > 0 else ci
-        nyl = cj + 1 if sy > 0 else cj
-        hit_x = sx != 0 and (nxl - bx) * sx < 0
-        hit_y = sy != 0 and (nyl - by) * sy < 0
-        if not hit_x and not hit_y:
-            return True
-        if hit_x and hit_y:
-            kx = (nxl - ax) * sx * ady
-            ky = (nyl - ay) * sy * adx
-            hit_x = kx <= ky
-            hit_y = ky <= kx
-        if hit_x and hit_y:
-            if not _vertex_ok(occ, nxl, nyl, sx, sy):
-                return False
-            ci += sx
-            cj += sy
-        elif hit_x:
-            if on_y and not _vertex_ok(occ, nxl, int(ay), sx, 0):
-                return False
-            ci += sx
-        else:
-            if on_x and not _vertex_ok(occ, int(ax), nyl, 0, sy):
-                return False
-            cj += sy
-
-
-@njit(cache=True, inline="always")
-def supporting(dx, dy, qx, qy):
-    return dx * dy * qx * qy <= 0
+# the readable functions themselves, compiled where a kernel calls them
+blocked_at = register_jitable(inline="always")(sight.blocked_at)
+vertex_ok = register_jitable(sight.vertex_ok)
+supporting = register_jitable(inline="always")(sight.supporting)
+line_of_sight = njit(cache=True)(sight.line_of_sight)
 
 
 @njit(cache=True)

@@ -1,105 +1,58 @@
 """A fuzzy-logic obstacle avoider, in the manner of approach [19] of the NSPMR paper.
 
-Source: Xi Li and Byung-Jae Choi, "Design of obstacle avoidance system for
-mobile robot using fuzzy logic systems", International Journal of Smart Home
-7(3), 2013; as cited in sec. 2 and Table 5 of the NSPMR paper (Nguyen & Le),
-which says only that [19] uses ultrasonic range sensors and "a fuzzy logic
-system with 24 control rules" to avoid obstacles in unknown worlds, that the
-paper's scenario 1 (``paper-1``) is the workspace of [19], and that [19]
-travels 45.6 m there.  We could not find the text of [19] itself (its
-membership functions, its numbers or its rule table), so everything below
-that the NSPMR paper does not state is our own design, chosen once from the
-robot's size and sensor range and not tuned to any world.
+Source: Xi Li and Byung-Jae Choi, "Design of obstacle avoidance system for mobile robot
+using fuzzy logic systems", International Journal of Smart Home 7(3), 2013, as cited in
+sec. 2 and Table 5 of the NSPMR paper (Nguyen & Le): [19] uses ultrasonic range sensors
+and "a fuzzy logic system with 24 control rules" in unknown worlds, its workspace is the
+paper's scenario 1 (``paper-1``), where it travels 45.6 m.  We could not find the text of
+[19] (its membership functions, numbers or rule table), so all the rest is our own
+design, chosen once from the robot's size and sensor range and tuned to no world.
 
 The controller, one step at a time:
 
-1. Inputs (fuzzification).  The robot keeps its own heading theta (the
-   sensor ring is fixed in the world frame; the heading starts at the goal
-   bearing).  Relative to theta it reads four crisp inputs:
+1. Fuzzification.  The robot keeps its own heading theta (starting at the goal bearing;
+   the ring is fixed in the world frame) and reads four crisp inputs relative to it: the
+   shortest reading ``front`` (|a - theta| <= 30 deg), ``left`` (30 to 90 deg) and
+   ``right`` (-90 to -30 deg), and the goal angle phi (goal bearing - theta, left
+   positive).  A distance is ``near`` (1 up to ``near`` m, falling linearly to 0 at
+   ``far`` m) or ``far`` (its complement: a full-range reading is fully far); phi is
+   ``right`` (1 at <= -45 deg, 0 at 0), ``ahead`` (triangle -45, 0, 45) or ``left``.
+   Each input's terms sum to 1.
+2. Inference.  The 24 rules of :data:`RULES` cover the 2 x 2 x 2 x 3 combinations
+   (8 obstacle situations x 3 goal directions); a rule's strength is the minimum of
+   its four memberships.
+3. Defuzzification.  The steering command has five triangular terms (:data:`STEER`:
+   -90, -45, 0, +45, +90 deg); each rule clips its term at its strength (min
+   implication), the clipped terms are joined by max, and the command is the centroid
+   of the union on a 1-degree grid of [-135, 135] deg (Mamdani, not a weighted average).
+4. Motion.  The robot moves along the ray nearest theta + steer, a full step if that
+   ray reads at least a step plus ``margin``; otherwise along the freest ray within
+   90 deg of the command (ties: nearest the command), failing that the freest ray of
+   the ring, min(step, reading - margin), at least a quarter step.  Every move runs
+   along a ray and is shorter than its reading: collision-free by construction.  The
+   heading becomes the ray taken.  Docking: within ``far`` of the goal with the goal
+   ray free the robot moves straight at the goal (onto it within a step), without the
+   rules.
+5. Termination.  A reactive controller has no completeness guarantee, so the planner
+   watches itself and gives up (``gave_up``, never ``unreachable``: none is a verdict)
+   when it *enters* one (cell of ``cell`` m, 45-deg heading bin) state more than
+   ``revisits`` times (looping), when its best distance to the goal has not improved
+   by a cell for ``patience`` steps (wandering), or when no ray allows a quarter step
+   (stuck).  Together they bound every run: the best distance improves by a cell at
+   most d0 / ``cell`` times, each within ``patience`` steps, so no run exceeds
+   (d0 / ``cell`` + 1) (``patience`` + 1) steps.
 
-   * ``front``: the shortest reading in the cone |a - theta| <= 30 deg,
-   * ``left``:  the shortest reading in 30 deg < a - theta <= 90 deg,
-   * ``right``: the shortest reading in -90 deg <= a - theta < -30 deg,
-   * ``goal angle`` phi: the goal bearing minus theta, in (-180, 180] deg
-     (math convention: positive is to the left).
-
-   Each distance has two terms, ``near`` (trapezoid: 1 up to ``near`` metres,
-   falling linearly to 0 at ``far`` metres) and ``far`` (its complement), so
-   that a reading of the full range, "nothing seen", is fully far.  The goal
-   angle has three: ``right`` (1 at phi <= -45 deg, falling to 0 at 0),
-   ``ahead`` (triangle -45, 0, 45 deg) and ``left`` (mirror of right).  Each
-   input's terms sum to 1.
-
-2. Rule base (inference).  The 24 rules of :data:`RULES` cover every
-   combination 2 x 2 x 2 x 3 of the terms: 8 obstacle situations times 3 goal
-   directions.  A rule's strength is the minimum of its four memberships
-   (min for AND).
-
-3. Output (implication, aggregation, defuzzification).  The steering command
-   (the change of heading) has five triangular terms, :data:`STEER` (big
-   right -90, turn right -45, zero, turn left +45, big left +90 deg).  Each
-   rule clips its output term at its strength (min implication), the clipped
-   terms are joined by max, and the command is the centroid of that union,
-   computed on a 1-degree grid of the output universe [-135, 135] deg.
-
-4. Motion.  The commanded heading is theta + steer.  The robot moves along
-   the ray of its ring nearest the commanded heading, a full step if that
-   ray reads at least a step plus ``margin``.  Otherwise it takes the freest
-   ray within 90 deg of the command (ties: the one nearest the command),
-   and failing that the freest ray of the whole ring, moving
-   min(step, reading - margin), at least a quarter of a step.  Every move
-   runs along one of the robot's rays and is shorter than its reading, so it
-   is collision-free by construction.  The heading becomes the direction of
-   the ray actually taken.
-
-5. Termination.  A fuzzy controller is reactive and has no completeness
-   guarantee: in a cup it can circle forever.  So the planner watches itself:
-
-   * Looping: it keeps a coarse grid of its own positions (cells of
-     ``cell`` metres) and 8 heading bins of 45 deg.  Each time it *enters*
-     a (cell, heading bin) state, i.e. the state differs from the previous
-     step's, that state's count goes up; when one state has been entered
-     more than ``revisits`` times, the planner gives up (status ``gave_up``,
-     "fuzzy controller looping: no completeness guarantee"): the watch is a
-     heuristic and proves nothing about the goal.  In a bounded
-     world the states are finite, so this alone ends every run.
-   * No progress: when the best distance to the goal so far has not improved
-     by a cell for ``patience`` steps, it gives up too (``gave_up``); this
-     ends runs that wander off in an unbounded world.
-   * Stuck: when no ray of the ring allows a quarter step, ``gave_up``.
-
-   None of the three is a verdict: this planner never answers ``unreachable``.
-
-   Together they bound every run, bounded world or not: the best distance
-   can improve by a cell at most d0 / ``cell`` times (d0 the start's distance
-   to the goal), and each improvement must come within ``patience`` steps,
-   so no run is longer than (d0 / ``cell`` + 1) * (``patience`` + 1) steps.
-   ``step_limit`` is never the way this planner stops, as long as the
-   simulator's limit is above that bound; in practice the loop watchdog
-   fires within a few hundred steps of the robot being trapped.
-
-Decisions where the source is unknown (each is tested in
-``tests/planners/test_fuzzy.py``):
-
-* The cones (front +-30 deg, sides 30-90 deg), the distance terms
-  (``near`` = 0.3 m, ``far`` = 0.8 m, i.e. 1.5 and 4 robot lengths of the
-  paper's 0.2 m robot, within its 1 m range; ``far`` is capped at the sensor
-  range and ``near`` at half of ``far``), the goal-angle terms (+-45 deg) and
-  the steering terms (+-45 and +-90 deg) are ours.
-* The rule table is ours, built from the usual obstacle-avoidance reasoning:
-  with nothing near, steer towards the goal; with an obstacle on one side,
-  never turn into it (keep straight, i.e. follow it, unless the goal is on
-  the other side); with the front blocked, turn to the free side, towards
-  the goal when both sides are free, and *left* when the goal is straight
-  ahead (a fixed tie-break); with all three blocked, turn back (big turn to
-  the goal's side, left when it is straight ahead).
-* Mamdani inference with centroid defuzzification (not the weighted average).
-* The heading starts at the goal bearing.
-* Docking: within ``far`` of the goal with the goal ray free, the robot moves
-  straight at the goal (obstacles beyond the goal do not matter); within a
-  step, it moves onto it.  The rule base is not consulted then.
-* The loop and progress watchdogs of step 5 (cell 0.5 m, 5 entries,
-  patience 1500 steps) are ours: [19] as described has none.
+Decisions where the source is unknown (each tested in ``tests/planners/test_fuzzy.py``):
+the cones (front +-30 deg, sides 30-90 deg); ``near`` = 0.3 m and ``far`` = 0.8 m (1.5
+and 4 lengths of the paper's 0.2 m robot, within its 1 m range; ``far`` capped at the
+sensor range, ``near`` at half of ``far``); the goal terms (+-45 deg) and steering terms
+(+-45, +-90 deg); the rule table, from the usual avoidance reasoning (with nothing near,
+steer for the goal; never turn into an obstacle on one side, keep straight beside it
+unless the goal is on the other side; with the front blocked, turn to the free side,
+to the goal's side when both are free, *left* when the goal is straight ahead; with all
+three blocked, turn back to the goal's side, left when it is ahead); the heading's start
+at the goal bearing; docking; and the watchdogs (cell 0.5 m, 5 entries, patience 1500
+steps), of which [19] as described has none.
 """
 
 from __future__ import annotations
