@@ -48,9 +48,9 @@ octile distance.
 Cost: the corner graph of a map is built once and cached per grid
 (:func:`corner_graph`, keyed by a digest of the blocked cells, so an
 inflated grid has its own); a query then tests the start and the goal
-against every corner and runs A*.  Both run compiled
-(:mod:`nspmr.kernels.visibility`) unless ``NSPMR_REFERENCE=1`` selects the
-readable functions of this module, which give the same results.  The build
+against every corner and runs A*.  Line of sight, the build and A* are written
+once, in :mod:`nspmr.kernels.sight`, and run compiled (:mod:`nspmr.kernels.visibility`)
+unless ``NSPMR_REFERENCE=1`` selects the same text as readable Python.  The build
 stops at a wall-clock budget; a map with more corners than
 :data:`MAX_CORNERS` is not tried (:class:`TooLarge`).
 """
@@ -58,7 +58,6 @@ stops at a wall-clock budget; a map with more corners than
 from __future__ import annotations
 
 import hashlib
-import heapq
 import math
 import time
 from collections import OrderedDict
@@ -67,7 +66,14 @@ from dataclasses import dataclass
 import numpy as np
 
 from nspmr.core.observation import Point
-from nspmr.kernels.sight import blocked_at, line_of_sight, supporting
+from nspmr.kernels.sight import (  # noqa: F401  (the readable functions, named here)
+    astar,
+    blocked_at,
+    build_rows,
+    line_of_sight,
+    supporting,
+    visible_corners,
+)
 from nspmr.world.grid import GridMap
 
 #: the most convex corners of a grid whose corner graph is built (the build is
@@ -85,7 +91,7 @@ class TooLarge(Exception):
     """The grid's optimum is beyond the budget; ``str()`` says why."""
 
 
-# -- the readable reference ------------------------------------------------------------------
+# -- the readable rest: corners and points (numpy) ----------------------------------------------
 
 def corners_of(occ: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """The convex corners: grid vertices with exactly one blocked cell of four.
@@ -104,73 +110,6 @@ def corners_of(occ: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     qy = np.where(ul[ys, xs] | ur[ys, xs], 1, -1)
     pts = np.stack([xs, ys], axis=1).astype(np.float64)
     return pts, np.stack([qx, qy], axis=1).astype(np.int64)
-
-
-def build_rows(occ, pts, quad, lo: int, hi: int) -> tuple[np.ndarray, np.ndarray]:
-    """The edges (a, b), a in [lo, hi) and a < b, of the corner graph: the supporting,
-    mutually visible pairs."""
-    out_a, out_b = [], []
-    n = len(pts)
-    for a in range(lo, hi):
-        ax, ay = pts[a]
-        for b in range(a + 1, n):
-            bx, by = pts[b]
-            dx, dy = bx - ax, by - ay
-            if not (supporting(dx, dy, quad[a, 0], quad[a, 1])
-                    and supporting(dx, dy, quad[b, 0], quad[b, 1])):
-                continue
-            if line_of_sight(occ, ax, ay, bx, by):
-                out_a.append(a)
-                out_b.append(b)
-    return np.asarray(out_a, dtype=np.int64), np.asarray(out_b, dtype=np.int64)
-
-
-def visible_corners(occ, pts, quad, px: float, py: float) -> np.ndarray:
-    """The corners seen from point p on a line supporting the corner's cell."""
-    found = [k for k in range(len(pts))
-             if supporting(pts[k, 0] - px, pts[k, 1] - py, quad[k, 0], quad[k, 1])
-             and line_of_sight(occ, px, py, pts[k, 0], pts[k, 1])]
-    return np.asarray(found, dtype=np.int64)
-
-
-def astar(pts, indptr, nbrs, start_nbrs, goal_seen, sx, sy, gx, gy):
-    """A* from the start (node n) to the goal (node n + 1) over the corner graph.
-
-    ``nbrs[indptr[u]:indptr[u + 1]]`` are corner u's neighbours, ``start_nbrs`` the
-    corners the start sees, ``goal_seen[u]`` whether corner u sees the goal.
-    Returns the length and the parent array (-1 where unset).  Ties pop in node
-    order (the heap holds (f, node)), so the compiled twin takes the same path.
-    """
-    n = len(pts)
-    xs = np.append(pts[:, 0], [sx, gx])
-    ys = np.append(pts[:, 1], [sy, gy])
-    dist = np.full(n + 2, math.inf)
-    parent = np.full(n + 2, -1, dtype=np.int64)
-    done = np.zeros(n + 2, dtype=bool)
-    goal = n + 1
-    dist[n] = 0.0
-    heap = [(math.hypot(gx - sx, gy - sy), n)]
-    while heap:
-        _, u = heapq.heappop(heap)
-        if done[u]:
-            continue
-        done[u] = True
-        if u == goal:
-            break
-        if u == n:
-            succ = start_nbrs
-        else:
-            succ = nbrs[indptr[u]:indptr[u + 1]]
-        cand = list(succ) + ([goal] if u < n and goal_seen[u] else [])
-        for v in cand:
-            if done[v]:
-                continue
-            nd = dist[u] + math.hypot(xs[v] - xs[u], ys[v] - ys[u])
-            if nd < dist[v]:
-                dist[v] = nd
-                parent[v] = u
-                heapq.heappush(heap, (nd + math.hypot(gx - xs[v], gy - ys[v]), int(v)))
-    return dist[goal], parent
 
 
 def point_free(occ: np.ndarray, px: float, py: float, eps: float = 1e-9) -> bool:

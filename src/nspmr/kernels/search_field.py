@@ -14,7 +14,8 @@ import numpy as np
 from numba import njit
 
 from .nspmr import py_hypot
-from .search import (
+from .search import compute_shortest_path, move_start
+from .search_graph import (
     INF,
     PAIRS,
     RH,
@@ -24,10 +25,8 @@ from .search import (
     START,
     G,
     compute_cost,
-    compute_shortest_path,
     dn,
     gi_of,
-    move_start,
     open_mask,
     square_free,
 )

@@ -13,7 +13,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from .search import INF, START, add, goal_of, h, succ
+from .search_graph import INF, START, add, goal_of, h, succ
 
 
 @njit(cache=True)

@@ -17,7 +17,8 @@ import numpy as np
 from numba import njit
 
 from .nspmr import py_hypot, py_round9
-from .search import (
+from .search import compute_shortest_path, initialize, move_start, update_edge
+from .search_graph import (
     DI,
     DJ,
     GOALW,
@@ -31,13 +32,9 @@ from .search import (
     SIDE,
     G,
     add,
-    compute_shortest_path,
     dn,
     goal_of,
-    initialize,
     lattice_cost,
-    move_start,
-    update_edge,
 )
 
 _M = 1 << 20

@@ -23,7 +23,9 @@ import numpy as np
 from numba import njit
 
 from .nspmr import py_hypot
-from .search import (
+from .search import compute_shortest_path, move_start, update_edge, update_state
+from .search_field import settle
+from .search_graph import (
     BI0,
     BI1,
     BJ0,
@@ -63,16 +65,11 @@ from .search import (
     VISITED,
     G,
     add,
-    compute_shortest_path,
     dn,
     dstar_cost,
     gi_of,
     goal_of,
-    move_start,
-    update_edge,
-    update_state,
 )
-from .search_field import settle
 
 _NUDGE = 1e-6
 _VERTEX_TOL = 1e-6

@@ -1,11 +1,14 @@
-"""Exact line of sight on an occupancy grid's cells: one text, run readable and compiled.
+"""The any-angle grid optimum's line of sight, corner graph and A*: one text, two forms.
 
-The any-angle grid optimum (:mod:`nspmr.evaluation.grid_optimum`, where the rules a-c
-are derived) asks whether a segment between grid points is the limit of collision-free
-moves.  These functions are plain Python that numba can compile: the readable optimum
+:mod:`nspmr.evaluation.grid_optimum` (where the rules a-c of line of sight are derived)
+asks whether a segment between grid points is the limit of collision-free moves, which
+pairs of convex corners see each other, and the shortest path over them.  These
+functions are plain Python that numba can compile: the readable optimum
 (``NSPMR_REFERENCE=1``) calls them as they are, and :mod:`nspmr.kernels.visibility`
-compiles the very same lines (``register_jitable``, ``njit``), so that the two forms
-cannot drift apart.  This module imports no numba.
+compiles the very same lines (``register_jitable``, ``njit``), so the two forms cannot
+drift apart.  They are written in numba's subset: arrays grown by doubling, not lists,
+and A*'s own binary heap of (f, node) keys, which pops in :mod:`heapq`'s order because
+the keys are distinct.  This module imports no numba.
 """
 
 from __future__ import annotations
@@ -18,7 +21,9 @@ import numpy as np
 def blocked_at(occ: np.ndarray, i: int, j: int) -> bool:
     """Whether cell (i, j) is blocked; everything outside the grid is."""
     ny, nx = occ.shape
-    return i < 0 or j < 0 or i >= nx or j >= ny or bool(occ[j, i])
+    if i < 0 or j < 0 or i >= nx or j >= ny:
+        return True
+    return bool(occ[j, i])
 
 
 def vertex_ok(occ, x: int, y: int, sx: int, sy: int) -> bool:
@@ -95,3 +100,146 @@ def supporting(dx: float, dy: float, qx: int, qy: int) -> bool:
     """Whether the line of direction (dx, dy) through a corner supports its blocked cell,
     which lies in quadrant (qx, qy) of the corner (signs of the cell's side)."""
     return dx * dy * qx * qy <= 0
+
+
+def build_rows(occ, pts, quad, lo, hi):
+    """The edges (a, b), a in [lo, hi) and a < b, of the corner graph: the supporting,
+    mutually visible pairs, as two arrays (grown by doubling)."""
+    n = pts.shape[0]
+    cap = 1024
+    out_a = np.empty(cap, dtype=np.int64)
+    out_b = np.empty(cap, dtype=np.int64)
+    m = 0
+    for a in range(lo, hi):
+        ax = pts[a, 0]
+        ay = pts[a, 1]
+        for b in range(a + 1, n):
+            bx = pts[b, 0]
+            by = pts[b, 1]
+            dx = bx - ax
+            dy = by - ay
+            if not (supporting(dx, dy, quad[a, 0], quad[a, 1])
+                    and supporting(dx, dy, quad[b, 0], quad[b, 1])):
+                continue
+            if line_of_sight(occ, ax, ay, bx, by):
+                if m == cap:
+                    cap *= 2
+                    na = np.empty(cap, dtype=np.int64)
+                    nb = np.empty(cap, dtype=np.int64)
+                    na[:m] = out_a[:m]
+                    nb[:m] = out_b[:m]
+                    out_a = na
+                    out_b = nb
+                out_a[m] = a
+                out_b[m] = b
+                m += 1
+    return out_a[:m].copy(), out_b[:m].copy()
+
+
+def visible_corners(occ, pts, quad, px, py):
+    """The corners seen from point p on a line supporting the corner's cell."""
+    n = pts.shape[0]
+    found = np.empty(n, dtype=np.int64)
+    m = 0
+    for k in range(n):
+        if supporting(pts[k, 0] - px, pts[k, 1] - py, quad[k, 0], quad[k, 1]) \
+                and line_of_sight(occ, px, py, pts[k, 0], pts[k, 1]):
+            found[m] = k
+            m += 1
+    return found[:m].copy()
+
+
+def heap_less(fa, na, fb, nb):
+    """Whether heap key (fa, na) sorts before (fb, nb)."""
+    return fa < fb or (fa == fb and na < nb)
+
+
+def heap_push(hf, hn, size, f, v):
+    """Push (f, v) onto the heap of ``size`` entries in (hf, hn); the new size."""
+    i = size
+    hf[i] = f
+    hn[i] = v
+    while i > 0:
+        p = (i - 1) // 2
+        if heap_less(hf[i], hn[i], hf[p], hn[p]):
+            hf[i], hf[p] = hf[p], hf[i]
+            hn[i], hn[p] = hn[p], hn[i]
+            i = p
+        else:
+            break
+    return size + 1
+
+
+def heap_pop(hf, hn, size):
+    """Pop the smallest key's node: (the node, the new size)."""
+    v = hn[0]
+    size -= 1
+    hf[0] = hf[size]
+    hn[0] = hn[size]
+    i = 0
+    while True:
+        lft = 2 * i + 1
+        rgt = lft + 1
+        s = i
+        if lft < size and heap_less(hf[lft], hn[lft], hf[s], hn[s]):
+            s = lft
+        if rgt < size and heap_less(hf[rgt], hn[rgt], hf[s], hn[s]):
+            s = rgt
+        if s == i:
+            break
+        hf[i], hf[s] = hf[s], hf[i]
+        hn[i], hn[s] = hn[s], hn[i]
+        i = s
+    return v, size
+
+
+def astar(pts, indptr, nbrs, start_nbrs, goal_seen, sx, sy, gx, gy):
+    """A* from the start (node n) to the goal (node n + 1) over the corner graph.
+
+    ``nbrs[indptr[u]:indptr[u + 1]]`` are corner u's neighbours, ``start_nbrs`` the
+    corners the start sees, ``goal_seen[u]`` whether corner u sees the goal.  Returns the
+    length and the parent array (-1 where unset).  The heap holds (f, node) keys, which
+    are distinct, so ties pop in node order.
+    """
+    n = pts.shape[0]
+    xs = np.empty(n + 2)
+    ys = np.empty(n + 2)
+    xs[:n] = pts[:, 0]
+    ys[:n] = pts[:, 1]
+    xs[n], ys[n], xs[n + 1], ys[n + 1] = sx, sy, gx, gy
+    dist = np.full(n + 2, np.inf)
+    parent = np.full(n + 2, -1, dtype=np.int64)
+    done = np.zeros(n + 2, dtype=np.bool_)
+    goal = n + 1
+    cap = len(nbrs) + len(start_nbrs) + n + 4        # one push per relaxation at most
+    hf = np.empty(cap)
+    hn = np.empty(cap, dtype=np.int64)
+    dist[n] = 0.0
+    size = heap_push(hf, hn, 0, math.hypot(gx - sx, gy - sy), n)
+    while size > 0:
+        u, size = heap_pop(hf, hn, size)
+        if done[u]:
+            continue
+        done[u] = True
+        if u == goal:
+            break
+        if u == n:
+            lo, hi = 0, len(start_nbrs)
+        else:
+            lo, hi = indptr[u], indptr[u + 1]
+        extra = 1 if (u < n and goal_seen[u]) else 0
+        for k in range(lo, hi + extra):
+            if k == hi:
+                v = goal
+            elif u == n:
+                v = start_nbrs[k]
+            else:
+                v = nbrs[k]
+            if done[v]:
+                continue
+            nd = dist[u] + math.hypot(xs[v] - xs[u], ys[v] - ys[u])
+            if nd < dist[v]:
+                dist[v] = nd
+                parent[v] = u
+                size = heap_push(hf, hn, size, nd + math.hypot(gx - xs[v], gy - ys[v]), v)
+    return dist[goal], parent

@@ -32,6 +32,11 @@ def _ks():
     return kernels.load("search")
 
 
+def _kg():
+    """The graphs' layout: the slots of ``sc`` and the rows of ``cel`` and ``gra``."""
+    return kernels.load("search_graph")
+
+
 def _kl():
     return kernels.load("search_lattice")
 
@@ -96,32 +101,32 @@ class GridTwin:
 
     def __init__(self, field: bool, core, goal_cells: dict, goal_xy, h_scale: float,
                  start_ij, ij, vertex) -> None:
-        ks = _ks()
+        ks, kg = _ks(), _kg()
         self.ij, self.vertex = ij, vertex
-        sc = self.sc = np.zeros(ks.NSLOTS, dtype=np.int64)
-        sc[ks.KIND] = ks.FIELD if field else ks.DSTAR
-        sc[ks.CI0], sc[ks.CJ0], sc[ks.CI1], sc[ks.CJ1] = core
-        sc[ks.BI0], sc[ks.BJ0] = core[0] - 1, core[1] - 1
-        sc[ks.BI1], sc[ks.BJ1] = core[2] + 1, core[3] + 1
+        sc = self.sc = np.zeros(kg.NSLOTS, dtype=np.int64)
+        sc[kg.KIND] = kg.FIELD if field else kg.DSTAR
+        sc[kg.CI0], sc[kg.CJ0], sc[kg.CI1], sc[kg.CJ1] = core
+        sc[kg.BI0], sc[kg.BJ0] = core[0] - 1, core[1] - 1
+        sc[kg.BI1], sc[kg.BJ1] = core[2] + 1, core[3] + 1
         cells = [ij(c) for c in goal_cells]
         self.gc = np.array([[c[0] for c in cells], [c[1] for c in cells],
                             list(goal_cells.values())], dtype=np.int64).reshape(3, -1)
         self.fp = np.array([goal_xy[0], goal_xy[1], h_scale])
-        box = tuple(int(v) for v in sc[ks.BI0:ks.BJ1 + 1])
+        box = tuple(int(v) for v in sc[kg.BI0:kg.BJ1 + 1])
         ri0, rj0, rw, rh = self._region(box)
-        sc[ks.RI0], sc[ks.RJ0], sc[ks.RW], sc[ks.RH] = ri0, rj0, rw, rh
+        sc[kg.RI0], sc[kg.RJ0], sc[kg.RW], sc[kg.RH] = ri0, rj0, rw, rh
         n = rw * rh
         self.cel = np.empty((5, n + 1), dtype=np.int64)
-        self.cel[ks.G:ks.RHS + 1] = ks.INF
-        self.cel[ks.K1:ks.K2 + 1] = 0
-        self.cel[ks.OSEQ] = -1
+        self.cel[kg.G:kg.RHS + 1] = kg.INF
+        self.cel[kg.K1:kg.K2 + 1] = 0
+        self.cel[kg.OSEQ] = -1
         self.gra = np.zeros((6, n + 1), dtype=np.int64)
-        self.gra[ks.OPEN] = 0xFF
-        self.gra[ks.GOALW] = -1
+        self.gra[kg.OPEN] = 0xFF
+        self.gra[kg.GOALW] = -1
         for (i, j), w in zip(cells, goal_cells.values()):
-            self.gra[ks.GOALW, self.local(i, j)] = w
+            self.gra[kg.GOALW, self.local(i, j)] = w
         self.hp = np.empty((4, 64), dtype=np.int64)
-        sc[ks.START] = self.local(*start_ij)
+        sc[kg.START] = self.local(*start_ij)
         self.hp = ks.initialize(sc, self.cel, self.gc, self.fp, self.hp)
 
     @staticmethod
@@ -132,8 +137,8 @@ class GridTwin:
         return i0 - m, j0 - m, i1 - i0 + 1 + 2 * m, j1 - j0 + 1 + 2 * m
 
     def local(self, i: int, j: int) -> int:
-        sc, ks = self.sc, _ks()
-        return (i - int(sc[ks.RI0])) * int(sc[ks.RH]) + j - int(sc[ks.RJ0])
+        sc, kg = self.sc, _kg()
+        return (i - int(sc[kg.RI0])) * int(sc[kg.RH]) + j - int(sc[kg.RJ0])
 
     def of(self, s: int) -> int:
         """The node of a planner's cell id."""
@@ -142,21 +147,21 @@ class GridTwin:
     # ------------------------------------------------------------ the planner's queries
 
     def set_start(self, s: int) -> None:
-        self.sc[_ks().START] = self.of(s)
+        self.sc[_kg().START] = self.of(s)
 
     def visit(self, s: int) -> None:
-        self.gra[_ks().FLAGS, self.of(s)] |= _ks().VISITED
+        self.gra[_kg().FLAGS, self.of(s)] |= _kg().VISITED
 
     def rhs(self, s: int):
-        v = int(self.cel[_ks().RHS, self.of(s)])
-        return float("inf") if v == _ks().INF else v
+        v = int(self.cel[_kg().RHS, self.of(s)])
+        return float("inf") if v == _kg().INF else v
 
     def g_rhs_start(self):
-        u = int(self.sc[_ks().START])
-        return int(self.cel[_ks().G, u]), int(self.cel[_ks().RHS, u])
+        u = int(self.sc[_kg().START])
+        return int(self.cel[_kg().G, u]), int(self.cel[_kg().RHS, u])
 
     def count(self, slot: str) -> int:
-        return int(self.sc[getattr(_ks(), slot)])
+        return int(self.sc[getattr(_kg(), slot)])
 
     # ------------------------------------------------------------ the steps
 
@@ -220,7 +225,7 @@ class LatticeTwin:
     def __init__(self, memory, box, links: dict, goal_ij, start: int, penalty: int,
                  side: bool = False) -> None:
         import math
-        ks, kl = _ks(), _kl()
+        kg, kl = _kg(), _kl()
         bi0, bj0, bi1, bj1 = box
         self.box = box
         self.fi, self.fj = bi0 - 1, bj0 - 1
@@ -228,27 +233,27 @@ class LatticeTwin:
         self.W = W = bi1 - bi0 + 3
         self.GOAL = n = W * H
         self.penalty = penalty
-        sc = self.sc = np.zeros(ks.NSLOTS, dtype=np.int64)
-        sc[ks.KIND] = ks.LATTICE
-        sc[ks.SIDE] = bool(side)
-        sc[ks.RI0], sc[ks.RJ0], sc[ks.RW], sc[ks.RH] = self.fi, self.fj, W, H
+        sc = self.sc = np.zeros(kg.NSLOTS, dtype=np.int64)
+        sc[kg.KIND] = kg.LATTICE
+        sc[kg.SIDE] = bool(side)
+        sc[kg.RI0], sc[kg.RJ0], sc[kg.RW], sc[kg.RH] = self.fi, self.fj, W, H
         self.cel = np.empty((5, n + 1), dtype=np.int64)
-        self.cel[ks.G:ks.RHS + 1] = ks.INF
-        self.cel[ks.K1:ks.K2 + 1] = 0
-        self.cel[ks.OSEQ] = -1
+        self.cel[kg.G:kg.RHS + 1] = kg.INF
+        self.cel[kg.K1:kg.K2 + 1] = 0
+        self.cel[kg.OSEQ] = -1
         self.gra = np.zeros((6, n + 1), dtype=np.int64)
-        self.gra[ks.GOALW] = -1
+        self.gra[kg.GOALW] = -1
         order = []
         inf = float("inf")
         for node, c in links.items():
             loc = self.local(node)
             if loc is not None:
                 order.append(loc)
-                self.gra[ks.GOALW, loc] = ks.INF if c == inf else math.ceil(AXIS_ * c)
+                self.gra[kg.GOALW, loc] = kg.INF if c == inf else math.ceil(AXIS_ * c)
         self.gc = np.array([order, order, order], dtype=np.int64).reshape(3, -1)
         self.fp = np.array([float(goal_ij[0]), float(goal_ij[1]), 0.0])
         self.hp = np.empty((4, 64), dtype=np.int64)
-        sc[ks.START] = self.local(start)
+        sc[kg.START] = self.local(start)
         blocked = np.fromiter(memory.blocked, dtype=np.int64, count=len(memory.blocked))
         suspects = np.fromiter(memory.suspect, dtype=np.int64, count=len(memory.suspect))
         self.hp = kl.lattice_setup(sc, self.cel, self.gra, self.gc, self.fp, self.hp,
@@ -268,22 +273,22 @@ class LatticeTwin:
 
     @property
     def start(self) -> int:
-        return int(self.sc[_ks().START])
+        return int(self.sc[_kg().START])
 
     @property
     def expansions(self) -> int:
-        return int(self.sc[_ks().EXPANDED])
+        return int(self.sc[_kg().EXPANDED])
 
     def cost_to_goal(self, s: int):
-        v = int(self.cel[_ks().RHS, s])
-        return float("inf") if v == _ks().INF else v
+        v = int(self.cel[_kg().RHS, s])
+        return float("inf") if v == _kg().INF else v
 
     def compute(self) -> None:
         self.hp = _ks().compute_shortest_path(self.sc, self.cel, self.gra, self.gc,
                                                 self.fp, self.hp)
 
     def advance(self, n: int) -> None:
-        self.sc[_ks().START] = self.local(n)
+        self.sc[_kg().START] = self.local(n)
 
     def change(self, edges, links, suspects: dict, freed=()) -> None:
         if not (edges or links or suspects or freed):
