@@ -17,6 +17,11 @@ readable form is the reference; a test demands identical results):
 * :mod:`.visibility`: line of sight, corner graph and A* of the any-angle
   grid optimum (:mod:`nspmr.evaluation.grid_optimum`).
 
+Two modules import no numba: :mod:`.cells` (the search box's edge rule) and
+:mod:`.sight` (the grid optimum's line of sight, build and A*) are plain Python in
+numba's subset, one text that the readable code calls and a kernel module compiles
+(``register_jitable``), where two forms would only repeat each other.
+
 Modules load through :func:`load`, on first use: importing numba costs
 about half a second, so neither ``import nspmr`` nor ``nspmr --help`` pays
 it.  Functions are compiled with ``cache=True``; when a module's cache is
