@@ -5,13 +5,14 @@ optimised version); and S. Koenig and M. Likhachev, "Fast replanning for navigat
 unknown terrain", IEEE Transactions on Robotics 21(3) (2005) 354-363.
 
 D* Lite searches backwards, from the goal vertex s_goal to the robot's vertex s_start,
-keeping for every vertex s a goal distance estimate g(s) and a one-step lookahead
-rhs(s) = min over s' in Succ(s) of c(s, s') + g(s').  The procedures of Fig. 4
-(``calculate_key``, ``initialize``, ``update_vertex``, ``compute_shortest_path``) are the
-shared search core's (:mod:`.core`); the graph, its costs and Fig. 4's update of changed
-edge costs are :mod:`.graph`'s; this module runs the main loop (``act``): move s_start to
-the successor minimising c(s_start, s') + g(s'), scan the rays for changed edge costs,
-and when any changed, add h(s_last, s_start) to k_m and search again.
+keeping for every vertex s a goal distance estimate g(s) and a one-step lookahead rhs(s) =
+min over s' in Succ(s) of c(s, s') + g(s'). The procedures of Fig. 4 (``calculate_key``,
+``initialize``, ``update_vertex``, ``compute_shortest_path``) are the shared search core's
+(:mod:`nspmr.planners.search.core`); the graph, its costs and Fig. 4's update of changed
+edge costs are :mod:`nspmr.planners.search.graph`'s; this module runs the main loop
+(``act``): move s_start to the successor minimising c(s_start, s') + g(s'), scan the rays
+for changed edge costs, and when any changed, add h(s_last, s_start) to k_m and search
+again.
 
 What makes it ours (the source assumes a grid robot that sees its 8 neighbours; ours has
 range rays only).  The decisions, each argued in full in ``docs/search.md``:
@@ -48,8 +49,9 @@ range rays only).  The decisions, each argued in full in ``docs/search.md``:
   marks a new cell or cuts a new edge near one of finitely many obstacles, so the run
   ends with ``reached`` or ``unreachable``.
 
-The compiled twin (:mod:`.twin`, the kernels of :mod:`nspmr.kernels.search`) is used
-unless ``NSPMR_REFERENCE=1``; ``tests/planners/test_search_twin.py`` demands identical runs.
+The compiled twin (:mod:`nspmr.planners.search.twin`, the kernels of
+:mod:`nspmr.kernels.search`) is used unless ``NSPMR_REFERENCE=1``;
+``tests/planners/test_search_twin.py`` demands identical runs.
 """
 
 from __future__ import annotations

@@ -8,9 +8,10 @@ ISRR 2005.
 
 Why Field D* and not Incremental Phi* (Nash, Koenig & Likhachev, IJCAI 2009): Field D*
 keeps D* Lite's graph and keys and changes only how rhs is computed, so it runs on the
-shared core (:mod:`.core`) and on ``dstar-lite``'s memory, sensing and safety rules (this
-class is a subclass): the one difference between the two baselines is the any-angle
-cost, which is what a comparison should isolate.  Phi* would be a second kind of search.
+shared core (:mod:`nspmr.planners.search.core`) and on ``dstar-lite``'s memory, sensing
+and safety rules (this class is a subclass): the one difference between the two baselines
+is the any-angle cost, which is what a comparison should isolate. Phi* would be a second
+kind of search.
 
 Decisions (argued in full, with the measurements behind them, in ``docs/search.md``):
 

@@ -13,12 +13,12 @@ and with it every tie in U, is in (i, j) order.  The cut edges are a bit mask of
 directions per cell (``cut``); the directions a cell's known-blocked neighbours leave open
 are another (``open_dirs``, kept by :meth:`CellGraph.close`).
 
-:class:`CellGraph` gives the shared search core (:mod:`.core`) its graph: the one-edge
-definition of a cost (:meth:`~CellGraph.cost`), the successors read from the masks
-(:meth:`~CellGraph.succ`, which a test checks against ``cost``), the heuristic, and Fig. 4's
-update of changed edge costs (:meth:`~CellGraph.change_costs`).  The compiled twin of the
-same graph is :mod:`nspmr.kernels.search_graph`; both drop the directions that leave the
-box with one function, :func:`nspmr.kernels.cells.box_mask`.
+:class:`CellGraph` gives the shared search core (:mod:`nspmr.planners.search.core`) its
+graph: the one-edge definition of a cost (:meth:`~CellGraph.cost`), the successors read
+from the masks (:meth:`~CellGraph.succ`, which a test checks against ``cost``), the
+heuristic, and Fig. 4's update of changed edge costs (:meth:`~CellGraph.change_costs`).
+The compiled twin of the same graph is :mod:`nspmr.kernels.search_graph`; both drop the
+directions that leave the box with one function, :func:`nspmr.kernels.cells.box_mask`.
 """
 
 from __future__ import annotations
