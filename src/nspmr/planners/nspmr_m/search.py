@@ -36,8 +36,7 @@ _C2 = DIAG - 2 * AXIS
 class Search(IncrementalSearch):
     """D* Lite (the shared core) over the memory, on a box; see the module docstring."""
 
-    # the core declares s_start = None, untyped; here it is always a local vertex
-    s_start: int  # type: ignore[assignment]
+    s_start: int                    # always a local vertex here
 
     def __init__(self, memory: Memory, box: tuple[int, int, int, int],
                  links: dict[int, float], goal_ij: tuple[float, float], start: int,
