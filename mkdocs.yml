@@ -70,6 +70,7 @@ nav:
       - Moving obstacles: dynamic.md
       - Noise and drift: noise-and-drift.md
       - Benchmarks: benchmarks.md
+      - Release 0.3, measured: release-0.3.md
       - Release 0.2, measured: release-0.2.md
       - Result tables:
           - results/reproduce.md

@@ -59,7 +59,7 @@ from types import FrameType, ModuleType
 from typing import Any
 
 #: roughly how long each module takes to compile from cold on one core (seconds)
-COMPILE_S = {"rays": 4, "grid": 3, "ring": 6, "nspmr": 8, "nspmr_run": 20, "visibility": 4,
+COMPILE_S = {"rays": 4, "grid": 3, "ring": 6, "nspmr": 8, "nspmr_run": 10, "visibility": 4,
              "search_graph": 3, "search": 12, "search_field": 3, "search_steps": 17,
              "search_lattice": 8, "search_floor": 1}
 
