@@ -23,8 +23,10 @@ RANK = {
     "scenarios": 3,
     "api": 4,
     "viz": 5,
-    "envs": 5,              # the Gymnasium environment (the [gym] extra)
     "evaluation": 6,
+    # the Gymnasium environment (the [gym] extra): a consumer, like cli, above evaluation since
+    # its episodes' final info carries evaluation's reference optimum (nothing below imports it)
+    "envs": 7,
     "cli": 7,
     "__init__": 8, "__main__": 9,
 }

@@ -2,7 +2,8 @@
 
 Importing this package registers ``nspmr/Navigate-v0``
 (:class:`~nspmr.envs.navigate.NavigateEnv`) with a ``TimeLimit`` of
-:data:`MAX_EPISODE_STEPS` moves::
+:data:`MAX_EPISODE_STEPS` moves (and :class:`~nspmr.envs.optimum_info.OptimumInfo`
+outside it, so that every episode's last ``info`` carries the reference optimum)::
 
     import gymnasium as gym
     import nspmr.envs
@@ -26,6 +27,7 @@ except ModuleNotFoundError as e:          # pragma: no cover - exercised in a te
                       "pip install 'nspmr[gym]'") from None
 
 from nspmr.envs.navigate import NavigateEnv
+from nspmr.envs.optimum_info import OptimumInfo
 from nspmr.envs.policy import PlannerPolicy, PlannerStopped
 
 ENV_ID = "nspmr/Navigate-v0"
@@ -43,11 +45,14 @@ MAX_EPISODE_STEPS = 5_000
 def register() -> None:
     """Register ``nspmr/Navigate-v0`` with Gymnasium (done on import; safe to repeat)."""
     if ENV_ID not in gymnasium.registry:
+        # OptimumInfo outside the TimeLimit: a truncated episode carries the optimum too
+        wrapper = gymnasium.envs.registration.WrapperSpec(
+            "OptimumInfo", "nspmr.envs.optimum_info:OptimumInfo", {})
         gymnasium.register(id=ENV_ID, entry_point="nspmr.envs.navigate:NavigateEnv",
-                           max_episode_steps=MAX_EPISODE_STEPS)
+                           max_episode_steps=MAX_EPISODE_STEPS, additional_wrappers=(wrapper,))
 
 
 register()
 
-__all__ = ["NavigateEnv", "PlannerPolicy", "PlannerStopped", "ENV_ID", "MAX_EPISODE_STEPS",
+__all__ = ["NavigateEnv", "OptimumInfo", "PlannerPolicy", "PlannerStopped", "ENV_ID", "MAX_EPISODE_STEPS",
            "register"]

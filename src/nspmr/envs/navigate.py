@@ -35,6 +35,9 @@ Episode end
     env's own ``max_steps`` (default :func:`nspmr.default_max_steps`, far
     longer).  ``info["status"]`` says which, in the words of
     :class:`~nspmr.core.status.Status` (``"running"`` under ``TimeLimit``).
+    The step that ends an episode adds the reference optimum to ``info``
+    (``optimal_length``, ``optimum_note``, ``length_over_optimum``:
+    :mod:`nspmr.envs.optimum_info`), computed then, once per world.
 
 Reward
     ``-length`` of each move in metres, plus ``reach_reward`` (default 100) on
@@ -67,9 +70,10 @@ from gymnasium import spaces
 from nspmr.api import default_max_steps, load_scenario
 from nspmr.core import checks
 from nspmr.core.errors import InputError
-from nspmr.core.limits import MAX_RAYS, MAX_SENSOR_RANGE, MAX_STEPS
+from nspmr.core.limits import MAX_RAYS, MAX_SENSOR_RANGE, MAX_STEPS, OPTIMUM_BUDGET_S
 from nspmr.core.observation import SensorConfig
 from nspmr.core.status import Status
+from nspmr.envs.optimum_info import optimum_keys, reference_optimum
 from nspmr.planners.nspmr.planner import DI, DJ
 from nspmr.scenarios.generate import SUITES
 from nspmr.scenarios.spec import Scenario
@@ -84,6 +88,7 @@ if TYPE_CHECKING:                               # drawn only when rendering: imp
     from matplotlib.image import AxesImage
 
     from nspmr.envs.render import Raster
+    from nspmr.evaluation.optimum import ShortestPath
 
 ACTION_TYPES = ("lattice", "heading", "move")
 _EPS = 1e-9
@@ -95,7 +100,7 @@ MAX_REWARD = 1e12
 
 def _check_args(*, action_type, render_mode, max_steps, sensor_range, rays, step,
                 goal_tolerance, reach_reward, collision_penalty, max_move,
-                render_size) -> tuple[int, int]:
+                render_size, optimum_budget) -> tuple[int, int]:
     """Every argument checked like the command line's flags: :class:`InputError` naming it.
 
     Returns the frame's size, ``(width, height)``.
@@ -112,7 +117,7 @@ def _check_args(*, action_type, render_mode, max_steps, sensor_range, rays, step
     if rays is not None:
         checks.integer(rays, SOURCE, "rays", lo=1, hi=MAX_RAYS, error=InputError)
     for key, v in (("sensor_range", sensor_range), ("step", step),
-                   ("goal_tolerance", goal_tolerance)):
+                   ("goal_tolerance", goal_tolerance), ("optimum_budget", optimum_budget)):
         if v is not None:
             checks.number(v, SOURCE, key, lo=0.0, lo_open=True, hi=MAX_SENSOR_RANGE,
                           error=InputError)
@@ -173,14 +178,17 @@ class NavigateEnv(gym.Env):
                  goal_tolerance: float | None = None, reach_reward: float = 100.0,
                  collision_penalty: float = 100.0, render_mode: str | None = None,
                  max_move: float | None = None, render_size: int | tuple[int, int] = 256,
-                 **load: Any) -> None:
+                 optimum_budget: float | None = None, **load: Any) -> None:
         """``scenario``: a built-in name, a scenario YAML, a map file (with the
         :func:`nspmr.load_scenario` keywords ``start``, ``goal``, ``scen``,
         ``row``, ``resolution``), a :class:`~nspmr.Scenario`, or
         ``"suite:KIND"`` for a fresh generated world at every reset.
         ``max_move``: the length of a move action of 1 (``action_type="move"``;
         default: the sensor range).  ``render_size``: the frame's pixels, one
-        number for a square or ``(width, height)``.
+        number for a square or ``(width, height)``.  ``optimum_budget``: the
+        seconds the reference optimum of the episode's final ``info`` may take
+        (default ``OPTIMUM_BUDGET_S``, as ``nspmr run``'s;
+        :mod:`nspmr.envs.optimum_info`).
 
         Every argument is checked like the command line's flags: a bad one
         raises :class:`~nspmr.InputError` naming it."""
@@ -188,7 +196,8 @@ class NavigateEnv(gym.Env):
             action_type=action_type, render_mode=render_mode, max_steps=max_steps,
             sensor_range=sensor_range, rays=rays, step=step, goal_tolerance=goal_tolerance,
             reach_reward=reach_reward, collision_penalty=collision_penalty, max_move=max_move,
-            render_size=render_size)
+            render_size=render_size, optimum_budget=optimum_budget)
+        self.optimum_budget = OPTIMUM_BUDGET_S if optimum_budget is None else float(optimum_budget)
         self.episode = 0                        # resets so far (a PlannerPolicy follows it)
         self.action_type = action_type
         self.render_mode = render_mode
@@ -243,6 +252,24 @@ class NavigateEnv(gym.Env):
                       else self.pitch * math.sqrt(2.0))
         self.max_move = float(self._max_move or scen.sensor_range)
         self._raster = None
+        self._optimum: ShortestPath | None = None     # computed when an episode ends
+
+    def optimum(self) -> ShortestPath:
+        """The reference optimum of the current world, start, goal and robot radius.
+
+        Computed (within ``optimum_budget`` seconds, never raising) the first
+        time an episode of this world ends, then cached: every episode of a
+        fixed scenario shares it; a suite's new world at each reset gets its own.
+
+        Returns
+        -------
+        ShortestPath
+            :func:`nspmr.evaluation.optimum.shortest_path`'s answer, the
+            denominator of ``info["length_over_optimum"]``.
+        """
+        if self._optimum is None:
+            self._optimum = reference_optimum(self.scenario, self.optimum_budget)
+        return self._optimum
 
     # -- the Gymnasium interface ------------------------------------------------
 
@@ -308,7 +335,10 @@ class NavigateEnv(gym.Env):
         obs = self._observe()
         if self.render_mode == "human":
             self.render()
-        return obs, reward, terminated, truncated, self._info()
+        info = self._info()
+        if self._done:                          # the only time the optimum is computed
+            info.update(optimum_keys(self.optimum(), info["status"], info["path_length"]))
+        return obs, reward, terminated, truncated, info
 
     def _target(self, action) -> tuple[float, float]:
         if self.action_type == "lattice":
