@@ -148,7 +148,7 @@ def tasks(a, nspmr):
         scen = next(iter(sorted(MOVINGAI.glob(m + "*.scen"))), None)
         if scen is None:
             continue
-        n = len(nspmr.api.maps.load_movingai_scen(str(scen), nspmr.api.maps.load_movingai_map(
+        n = len(nspmr.world.maps.load_movingai_scen(str(scen), nspmr.world.maps.load_movingai_map(
             str(MOVINGAI / (m + ".map")))))
         rows = sorted({round(k * (n - 1) / max(1, a.rows - 1)) for k in range(a.rows)})
         for row in rows:
@@ -198,7 +198,7 @@ def summary(records) -> None:
 def main(argv=None) -> int:
     a = parse(argv)
     import nspmr
-    import nspmr.api  # the MovingAI readers
+    import nspmr.world.maps  # the MovingAI readers
     from nspmr.planners.search import twin as _search_twin
     if a.compile:
         env = dict(os.environ)

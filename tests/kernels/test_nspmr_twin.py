@@ -9,6 +9,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import nspmr
+import nspmr.world.maps
 from helpers import DEV_PAIRS, requires_movingai
 from nspmr.kernels.nspmr import py_hypot, py_round9
 from nspmr.scenarios.catalogue import BUILTIN
@@ -86,7 +87,7 @@ def test_a_grown_grid_gives_the_same_run(monkeypatch):
 @pytest.mark.parametrize("pair", DEV_PAIRS, ids=lambda p: p[0].rsplit("/", 1)[-1])
 def test_dev_map_rows_give_the_same_run(monkeypatch, pair):
     mapfile, scen = pair
-    rows = nspmr.api.maps.load_movingai_scen(scen, nspmr.api.maps.load_movingai_map(mapfile))
+    rows = nspmr.world.maps.load_movingai_scen(scen, nspmr.world.maps.load_movingai_map(mapfile))
     for row in sorted({0, len(rows) // 2, len(rows) - 1}):
         s = nspmr.load_scenario(mapfile, scen=scen, row=row)
         ref, fast = both(monkeypatch, s, max_steps=CAP)

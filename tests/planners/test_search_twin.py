@@ -15,6 +15,7 @@ import dataclasses
 import pytest
 
 import nspmr
+import nspmr.world.maps
 from helpers import DEV_PAIRS, requires_movingai
 from nspmr.scenarios.catalogue import BUILTIN
 from nspmr.scenarios.generate import SUITES
@@ -74,7 +75,7 @@ def test_a_world_of_each_suite_gives_the_same_run(monkeypatch, suite, planner, r
 @pytest.mark.parametrize("pair", DEV_PAIRS, ids=lambda p: p[0].rsplit("/", 1)[-1])
 def test_dev_map_rows_give_the_same_run(monkeypatch, pair, planner, rays):
     mapfile, scen = pair
-    rows = nspmr.api.maps.load_movingai_scen(scen, nspmr.api.maps.load_movingai_map(mapfile))
+    rows = nspmr.world.maps.load_movingai_scen(scen, nspmr.world.maps.load_movingai_map(mapfile))
     for row in sorted({0, len(rows) // 2, len(rows) - 1}):
         s = nspmr.load_scenario(mapfile, scen=scen, row=row)
         ref, fast = both(monkeypatch, s, planner, rays=rays, max_steps=CAP)
