@@ -2,7 +2,7 @@
 
     python benchmarks/verdicts.py [--planners bug1,bug2,...] [--radii 0,0.105]
                                   [--suite-seeds 10] [--rows-per-map 10] [--workers 2]
-                                  [--timeout 60] [--json out.json]
+                                  [--timeout 60] [--json out.json] [--records runs.jsonl]
 
 Runs every planner on the generated suite worlds (seeds 1..N of each suite),
 on a sample of rows of every MovingAI dev map (``$NSPMR_MOVINGAI_DIR``, by
@@ -21,6 +21,12 @@ split into ``unreachable ok`` (the reference agrees) and ``UNSOUND`` (the
 reference reaches the goal), lists every unsound run, and exits 1 if there
 is one.  The machine's load changes which runs hit ``--timeout``, never a
 verdict.
+
+With ``--records FILE`` every task's records are appended to FILE (JSON lines)
+as the task finishes, and a second start with the same settings resumes: the
+tasks already in FILE are not run again (a FILE made with other settings is
+refused, so two sweeps never mix).  Use it for the long sweeps
+(``--rows-per-map 0`` is tens of hours on two cores).
 """
 
 from __future__ import annotations
@@ -116,6 +122,36 @@ def table(rows: list[dict]) -> str:
     return "\n".join(lines)
 
 
+def resume(path: str, settings: dict) -> tuple[set, list[dict]]:
+    """The (world, radius) tasks already in a records file, and their records.
+
+    A file whose first line holds other settings raises ValueError: its records
+    answer another question and must not be pooled with these.
+    """
+    if not os.path.exists(path) or os.path.getsize(path) == 0:
+        return set(), []
+    done: set = set()
+    rows: list[dict] = []
+    with open(path, encoding="utf-8") as f:
+        lines = f.read().splitlines()
+    head = json.loads(lines[0]) if lines else {}
+    if head.get("settings") != settings:
+        raise ValueError(f"it holds a sweep with other settings ({head.get('settings')}); "
+                         "give another file")
+    by_task: dict = defaultdict(dict)
+    for line in lines[1:]:
+        try:
+            r = json.loads(line)
+        except json.JSONDecodeError:    # a line cut by a crash: that task runs again
+            continue
+        by_task[(r["world"], r["radius"])][r["planner"]] = r     # a re-run replaces
+    for key, recs in by_task.items():
+        if set(recs) == set(settings["planners"]):     # a whole task (a cut one runs again)
+            done.add(key)
+            rows += recs.values()
+    return done, rows
+
+
 def main(argv=None) -> int:
     ap = harness.parser(__doc__)          # one error: line, exit 2
     ap.add_argument("--planners", default=",".join(nspmr.PLANNERS),
@@ -128,6 +164,8 @@ def main(argv=None) -> int:
     ap.add_argument("--workers", type=int, default=2, help="processes (default 2)")
     ap.add_argument("--timeout", type=float, default=60.0, help="seconds per run (default 60)")
     ap.add_argument("--json", help="write every record to this file")
+    ap.add_argument("--records", help="append each task's records here as it finishes (JSON "
+                    "lines) and resume from them")
     a = ap.parse_args(argv)
     planners = [p for p in a.planners.split(",") if p]
     unknown = [p for p in planners if p not in nspmr.PLANNERS]
@@ -147,13 +185,36 @@ def main(argv=None) -> int:
              for key, how in worlds(a.suite_seeds, a.rows_per_map) for r in radii]
     t0 = time.time()
     rows: list[dict] = []
+    settings = {"planners": planners, "radii": radii, "suite_seeds": a.suite_seeds,
+                "rows_per_map": a.rows_per_map, "timeout": a.timeout}
+    sink = None
+    if a.records:
+        try:
+            done, rows = resume(a.records, settings)
+        except (OSError, ValueError) as e:
+            print(f"error: --records {a.records}: {e}", file=sys.stderr)
+            return 2
+        tasks = [t for t in tasks if (t[0], t[2]) not in done]
+        sink = open(a.records, "a", encoding="utf-8")
+        if not done:
+            sink.write(json.dumps({"settings": settings}) + "\n")
+        print(f"{len(done)} tasks already in {a.records}; {len(tasks)} to run", file=sys.stderr)
     with mp.Pool(a.workers) as pool:
         for i, out in enumerate(pool.imap_unordered(run_task, tasks), 1):
             rows += out
+            if sink is not None:            # nothing lost: the task is on disk before the next
+                sink.write("".join(json.dumps(r) + "\n" for r in out))
+                sink.flush()
+                os.fsync(sink.fileno())
             if i % 50 == 0:
                 print(f"{i}/{len(tasks)} tasks, {time.time() - t0:.0f} s", file=sys.stderr)
+    if sink is not None:
+        sink.close()
+        tasks_total = len({(r["world"], r["radius"]) for r in rows})
+    else:
+        tasks_total = len(tasks)
     rows.sort(key=lambda r: (r["world"], r["radius"], r["planner"]))
-    print(f"{len(tasks)} tasks ({len(tasks) // len(radii)} worlds x {len(radii)} radii), "
+    print(f"{tasks_total} tasks ({tasks_total // len(radii)} worlds x {len(radii)} radii), "
           f"{len(rows)} runs in {time.time() - t0:.0f} s\n")
     print(table(rows))
     bad = [r for r in rows if r["status"] == "UNSOUND"]

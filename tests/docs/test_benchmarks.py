@@ -143,3 +143,36 @@ def test_clock_sums_wall_and_cpu(harness):
             sum(range(200_000))
     assert clock.cpu > 0 and clock.wall > 0 and clock.get("cpu") == clock.cpu
     assert harness.spread(960, 3) == [0, 480, 959] and harness.spread(10, 1) == [5]
+
+
+def test_the_verdict_sweep_keeps_each_task_and_resumes(tmp_path):
+    """verdicts.py --records: every task on disk as it ends, a restart runs only what is missing,
+    a file of another sweep is refused (exit 2, one error line)."""
+    import json
+
+    records = tmp_path / "runs.jsonl"
+    env = dict(os.environ, PYTHONPATH=str(ROOT / "src"), NSPMR_MOVINGAI_DIR=str(tmp_path),
+               NSPMR_DEPOT=str(tmp_path / "no-depot.yaml"))
+    args = [sys.executable, str(BENCH / "verdicts.py"), "--planners", "bug2,nspmr", "--radii", "0",
+            "--suite-seeds", "1", "--workers", "1", "--records", str(records)]
+
+    def run(*extra):
+        return subprocess.run(args + list(extra), capture_output=True, text=True, env=env,
+                              cwd=ROOT, timeout=300)
+
+    first = run()
+    assert first.returncode == 0, first.stderr
+    lines = records.read_text().splitlines()
+    assert json.loads(lines[0])["settings"]["planners"] == ["bug2", "nspmr"]
+    n_tasks = len({(json.loads(x)["world"], json.loads(x)["radius"]) for x in lines[1:]})
+    assert n_tasks >= 3 and len(lines) == 1 + 2 * n_tasks
+    # a crash that cut the last task: its records are dropped, that task alone runs again
+    records.write_text("\n".join(lines[:-1]) + "\n" + lines[-1][:10])
+    second = run()
+    assert second.returncode == 0, second.stderr
+    assert f"{n_tasks - 1} tasks already in" in second.stderr and "; 1 to run" in second.stderr
+    table = first.stdout.split("\n\n", 1)[1]
+    assert second.stdout.split("\n\n", 1)[1] == table        # the same counts, nothing twice
+    other = run("--timeout", "30")
+    assert other.returncode == 2
+    assert other.stderr.strip().splitlines()[-1].startswith(f"error: --records {records}:")
