@@ -14,6 +14,7 @@ readable form is the reference; a test demands identical results):
   :mod:`.search_field`, :mod:`.search_lattice`: the incremental search core and
   the per-step work round it for dstar-lite, field-dstar and nspmr-m (:mod:`nspmr.planners.search.core`, :mod:`nspmr.planners.search.twin`);
   :mod:`.search_floor`, a compiled A* on the same graph (a benchmark's floor);
+* :mod:`.nspmr_m_memory`: nspmr-m's guard (:mod:`nspmr.planners.nspmr_m.moving`);
 * :mod:`.visibility`: line of sight, corner graph and A* of the any-angle
   grid optimum (:mod:`nspmr.evaluation.grid_optimum`).
 
@@ -61,7 +62,7 @@ from typing import Any
 #: roughly how long each module takes to compile from cold on one core (seconds)
 COMPILE_S = {"rays": 4, "grid": 3, "ring": 6, "nspmr": 8, "nspmr_run": 10, "visibility": 4,
              "search_graph": 3, "search": 12, "search_field": 3, "search_steps": 17,
-             "search_lattice": 8, "search_floor": 1}
+             "search_lattice": 8, "search_floor": 1, "nspmr_m_memory": 2}
 
 _LOADED: dict[str, ModuleType] = {}
 #: held while numba compiles or loads: Ctrl-C, SIGTERM, and the simulator's wall-clock

@@ -11,6 +11,7 @@ import math
 
 import numpy as np
 
+from nspmr import kernels
 from nspmr.core.errors import PlannerError
 from nspmr.core.observation import Observation, Point
 
@@ -19,6 +20,11 @@ from .memory import ANGLES, LEN, TOL, Memory
 
 #: a face: (n_x, n_y, c), the line n . x = c in world coordinates
 Face = tuple[float, float, float]
+#: a scan's faces: a list of them (the readable form) or a float array of rows (n_x, n_y, c),
+#: the compiled guard's (:mod:`nspmr.kernels.nspmr_m_memory`); both iterate as faces
+Faces = list[Face] | np.ndarray
+_ANGLES = np.array(ANGLES, dtype=float)
+_LEN = np.array(LEN, dtype=float)
 
 
 class Movers:
@@ -32,8 +38,8 @@ class Movers:
     node: int | None
     memory: Memory
     counts: dict[str, int]
-    faces: list[Face]
-    fresh_faces: list[Face]
+    faces: Faces
+    fresh_faces: Faces
     look: tuple[int | None, np.ndarray] | None
 
     def at(self) -> int:
@@ -56,7 +62,17 @@ class Movers:
         is now, is *tight*.  Decisions, measured (docs/nspmr-m.md): without the
         "same line" test the guard also detoured along static walls (5 of the 22
         polygon suite worlds 1-11 % longer); with it, static runs are unchanged.
+        Unless ``NSPMR_REFERENCE=1``, its compiled twin does the work
+        (:func:`nspmr.kernels.nspmr_m_memory.guard`, identical results).
         """
+        if kernels.wanted():
+            before = self.faces
+            if not isinstance(before, np.ndarray):
+                before = np.array(before, dtype=float).reshape(-1, 3)
+            mask, self.faces, self.fresh_faces = kernels.load("nspmr_m_memory").guard(
+                np.asarray(ranges, dtype=float), float(max_range), float(position[0]),
+                float(position[1]), float(self.pitch), float(self.guard), before, _ANGLES, _LEN)
+            return int(mask)
         faces = self.new_faces(ranges, max_range, position)
         if not faces:
             return 0                                      # nothing new or moved: no move tight
@@ -70,7 +86,7 @@ class Movers:
         return tight
 
     def new_faces(self, ranges: list[float], max_range: float,
-                  position: Point) -> list[Face]:
+                  position: Point) -> Faces:
         """The faces of this scan that are not a line of the last scan: (n_x, n_y, c) with
         n . x = c in world coordinates; the scan's faces are kept for the next call."""
         px, py = position
@@ -101,7 +117,7 @@ class Movers:
         self.faces, self.fresh_faces = now, new
         return new
 
-    def near_face(self, faces: list[Face], here: Point, there: Point) -> bool:
+    def near_face(self, faces: Faces, here: Point, there: Point) -> bool:
         """Whether a move from ``here`` ends within the guard of one of ``faces``, on the
         robot's side of it and no farther from it than the robot is now."""
         g = self.guard * self.pitch
