@@ -8,9 +8,7 @@ core; here the runs go to their end, so that the guard's faces carry over many s
 the guard's kernel directly against ``Movers.tight_moves`` on hypothesis-drawn scans.
 """
 
-import contextlib
 import math
-import os
 
 import numpy as np
 import pytest
@@ -70,20 +68,6 @@ def test_dev_map_rows_give_the_same_whole_run(monkeypatch, pair):
         assert_same(ref, fast)
 
 
-@contextlib.contextmanager
-def reference(value):
-    """``NSPMR_REFERENCE`` set within the block (hypothesis cannot use ``monkeypatch``)."""
-    old = os.environ.get("NSPMR_REFERENCE")
-    os.environ["NSPMR_REFERENCE"] = value
-    try:
-        yield
-    finally:
-        if old is None:
-            del os.environ["NSPMR_REFERENCE"]
-        else:
-            os.environ["NSPMR_REFERENCE"] = old
-
-
 class _Guard(Movers):
     pitch = 0.25
     guard = 0.45
@@ -99,29 +83,37 @@ scan = st.tuples(st.lists(reading, min_size=8, max_size=8),
 def test_the_guard_kernel_is_the_readable_guard(scans, pitch):
     """A sequence of scans (faces carry from one to the next): the same masks and faces."""
     ref, fast = _Guard(), _Guard()
+    fast.compiled_guard = True
     ref.pitch = fast.pitch = pitch
     ref.faces, fast.faces = [], []
     for ranges, pos in scans:
         # a second scan from the same place sees the same faces (none new): cover that too
         for _ in range(2):
-            with reference("1"):
-                want = ref.tight_moves(ranges, 4.0, pos)
-            with reference("0"):
-                got = fast.tight_moves(ranges, 4.0, pos)
+            want = ref.tight_moves(ranges, 4.0, pos)
+            got = fast.tight_moves(ranges, 4.0, pos)
             assert got == want
             assert [tuple(f) for f in fast.faces] == ref.faces
             assert [tuple(f) for f in fast.fresh_faces] == ref.fresh_faces
             assert isinstance(fast.faces, np.ndarray)
 
 
-def test_the_guard_kernel_finds_a_tight_move(monkeypatch):
+def test_the_guard_kernel_finds_a_tight_move():
     """A wall seen for the first time just beyond the next lattice point: the moves towards
     it are tight, the others not (so the equality above is not all zeros)."""
-    monkeypatch.delenv("NSPMR_REFERENCE", raising=False)
     g = _Guard()
+    g.compiled_guard = True
     g.faces = []
     ranges = [0.3 / max(abs(math.cos(a)), 1e-9) if math.cos(a) > 0.1 else 4.0
               for a in np.linspace(0.0, 2 * math.pi, 8, endpoint=False)]
     mask = g.tight_moves(ranges, 4.0, (0.0, 0.0))
     assert mask & 1 and not mask >> 4 & 1
     assert g.tight_moves(ranges, 4.0, (0.0, 0.0)) == 0   # the same wall again: not new
+
+
+@pytest.mark.parametrize(("value", "compiled"), [("1", False), ("0", True)])
+def test_nspmr_reference_selects_the_readable_guard(monkeypatch, value, compiled):
+    monkeypatch.setenv("NSPMR_REFERENCE", value)
+    p = nspmr.make_planner("nspmr-m")
+    nspmr.simulate("crossing", p, max_steps=5)
+    assert p.compiled_guard is compiled
+    assert isinstance(p.faces, np.ndarray) is compiled

@@ -85,22 +85,27 @@ class Memory:
         freed: list[int] = []
         swept_all: list[Iterable[int]] = [(n,)]
         free, blocked, free_nodes, suspect = self.free, self.blocked, self.free_nodes, self.suspect
+        corners = self.corners
         free_nodes.add(n)
+        ni, nj = ij_of(n)
+        ends_i: list[int] = []                    # the lattice ends of the newly blocked edges,
+        ends_j: list[int] = []                    # for the box (one update at the end)
         for k in range(8):
             rk = ranges[k]
             r = rk / pitch
             nf = int((r - TOL) / LEN[k])          # edges 0 .. nf-1 end before the reading
-            stride = DN[k] * 4
+            dn = DN[k]
+            stride = dn * 4
             first = edge_key(n, k)
             if nf > 0:
                 edges = range(first, first + nf * stride, stride)
                 free.update(edges)
-                if blocked:
+                if blocked and not blocked.keys().isdisjoint(edges):
                     for e in edges:
                         if e in blocked:          # blocked before, free now: it moved away
                             del blocked[e]
                             freed.append(e)
-                swept = range(n + DN[k], n + (nf + 1) * DN[k], DN[k])
+                swept = range(n + dn, n + (nf + 1) * dn, dn)
                 free_nodes.update(swept)
                 swept_all.append(swept)
             if rk < max_range:                    # an obstacle point: its edge is blocked
@@ -109,14 +114,19 @@ class Memory:
                     self.moved = True
                 if e not in blocked:
                     new_edges.append(e)
-                    self._grow_box(n + nf * DN[k], n + (nf + 1) * DN[k])
+                    ai, aj = ni + nf * DI[k], nj + nf * DJ[k]
+                    ends_i += (ai, ai + DI[k])
+                    ends_j += (aj, aj + DJ[k])
                 blocked[e] = now
-                self.corners.discard(e)           # a ray touched it: a fact, not a guess
+                if corners:
+                    corners.discard(e)            # a ray touched it: a fact, not a guess
                 # the cell it falls in: the lattice point just beyond it on the ray, unless
                 # a diagonal ray meets the obstacle at the crossing of two diagonals, where
                 # any of three points beyond may be the one touched
                 if not (k % 2 and abs(r - (nf + 0.5) * SQRT2) < 1e-6):
-                    hits.append(n + (nf + 1) * DN[k])
+                    hits.append(n + (nf + 1) * dn)
+        if ends_i:
+            self._grow_box_ij(min(ends_i), min(ends_j), max(ends_i), max(ends_j))
         if freed:
             self.moved = True
         changes: dict[int, bool] = {}
@@ -181,7 +191,10 @@ class Memory:
 
     def _grow_box(self, a: int, b: int) -> None:
         (ai, aj), (bi, bj) = ij_of(a), ij_of(b)
-        lo_i, hi_i, lo_j, hi_j = min(ai, bi), max(ai, bi), min(aj, bj), max(aj, bj)
+        self._grow_box_ij(min(ai, bi), min(aj, bj), max(ai, bi), max(aj, bj))
+
+    def _grow_box_ij(self, lo_i: int, lo_j: int, hi_i: int, hi_j: int) -> None:
+        """Widen the box of the blocked edges' ends to hold [lo_i, hi_i] x [lo_j, hi_j]."""
         if self.box is None:
             self.box = [lo_i, lo_j, hi_i, hi_j]
         else:

@@ -41,6 +41,9 @@ class Movers:
     faces: Faces
     fresh_faces: Faces
     look: tuple[int | None, np.ndarray] | None
+    #: whether ``tight_moves`` runs its compiled twin (the planner's reset: not when
+    #: ``NSPMR_REFERENCE=1``); read once per run, not per scan
+    compiled_guard: bool = False
 
     def at(self) -> int:
         """The robot's lattice point (it is not in flight)."""
@@ -62,10 +65,10 @@ class Movers:
         is now, is *tight*.  Decisions, measured (docs/nspmr-m.md): without the
         "same line" test the guard also detoured along static walls (5 of the 22
         polygon suite worlds 1-11 % longer); with it, static runs are unchanged.
-        Unless ``NSPMR_REFERENCE=1``, its compiled twin does the work
+        With ``compiled_guard`` its compiled twin does the work
         (:func:`nspmr.kernels.nspmr_m_memory.guard`, identical results).
         """
-        if kernels.wanted():
+        if self.compiled_guard:
             before = self.faces
             if not isinstance(before, np.ndarray):
                 before = np.array(before, dtype=float).reshape(-1, 3)

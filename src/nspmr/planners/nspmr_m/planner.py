@@ -101,6 +101,7 @@ class NSPMRM(Flight, Planner):
         self.search: Search | LatticeTwin | None = None
         # the compiled twin of the search core, unless NSPMR_REFERENCE=1 (then Search)
         self.twin = LatticeTwin if compiled() else None
+        self.compiled_guard = self.twin is not None      # the guard's twin, by the same switch
         # the twin's off-lattice rays: (angles, cos, sin)
         self._trig: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None
         if self.twin is not None:
