@@ -60,11 +60,13 @@ def test_the_guard_acts_in_a_moving_world():
 
 
 @requires_movingai
+@pytest.mark.parametrize("rays", [8, 72])
 @pytest.mark.parametrize("pair", DEV_PAIRS[:3], ids=lambda p: p[0].rsplit("/", 1)[-1])
-def test_dev_map_rows_give_the_same_whole_run(monkeypatch, pair):
+def test_dev_map_rows_give_the_same_whole_run(monkeypatch, pair, rays):
     mapfile, scen = pair
     for row in (1, 7):
-        ref, fast = both(monkeypatch, nspmr.load_scenario(mapfile, scen=scen, row=row))
+        ref, fast = both(monkeypatch, nspmr.load_scenario(mapfile, scen=scen, row=row),
+                         rays=rays)
         assert_same(ref, fast)
 
 
