@@ -44,6 +44,10 @@ def edge_key(n: int, k: int) -> int:
     return (n + DN[k]) * 4 + (k - 4)
 
 
+#: per lattice ray k: (k, its length, DN[k], its edge-key stride, edge_key(n, k) - 4 n, DI[k], DJ[k])
+_RAYS = tuple((k, LEN[k], DN[k], DN[k] * 4, k if k < 4 else DN[k] * 4 + k - 4, DI[k], DJ[k])
+              for k in range(8))
+
 #: OPEN_DIRS[mask]: the directions k whose bit is clear in an 8-bit mask of blocked edges
 OPEN_DIRS = tuple(tuple(k for k in range(8) if not m >> k & 1) for m in range(256))
 
@@ -90,13 +94,12 @@ class Memory:
         ni, nj = ij_of(n)
         ends_i: list[int] = []                    # the lattice ends of the newly blocked edges,
         ends_j: list[int] = []                    # for the box (one update at the end)
-        for k in range(8):
+        n4 = n * 4
+        for k, lk, dn, stride, off, di, dj in _RAYS:
             rk = ranges[k]
             r = rk / pitch
-            nf = int((r - TOL) / LEN[k])          # edges 0 .. nf-1 end before the reading
-            dn = DN[k]
-            stride = dn * 4
-            first = edge_key(n, k)
+            nf = int((r - TOL) / lk)              # edges 0 .. nf-1 end before the reading
+            first = n4 + off                      # edge_key(n, k)
             if nf > 0:
                 edges = range(first, first + nf * stride, stride)
                 free.update(edges)
@@ -114,9 +117,9 @@ class Memory:
                     self.moved = True
                 if e not in blocked:
                     new_edges.append(e)
-                    ai, aj = ni + nf * DI[k], nj + nf * DJ[k]
-                    ends_i += (ai, ai + DI[k])
-                    ends_j += (aj, aj + DJ[k])
+                    ai, aj = ni + nf * di, nj + nf * dj
+                    ends_i += (ai, ai + di)
+                    ends_j += (aj, aj + dj)
                 blocked[e] = now
                 if corners:
                     corners.discard(e)            # a ray touched it: a fact, not a guess
