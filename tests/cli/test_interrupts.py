@@ -259,3 +259,31 @@ def test_an_interrupt_another_error_wraps_is_an_interrupt(make, code, line, monk
     assert cli.main(["list"]) == code
     assert capsys.readouterr().err.splitlines() == [line]
     assert cli.interrupt_of(RuntimeError("no")) is None
+
+
+SWALLOWED = """
+import nspmr.cli as cli
+
+class Finalizer:
+    def __del__(self):
+        raise cli.Terminated()     # where Python cannot raise: printed as "Exception ignored"
+
+def main(argv=None):
+    f = Finalizer()
+    del f                          # the signal's exception lands in a finalizer and is lost
+    print("the work is done")
+    return 0
+
+cli.main = main
+cli.entry()
+"""
+
+
+def test_a_signal_python_swallows_still_ends_the_command_as_terminated():
+    """A SIGTERM whose exception lands in a finalizer or a C callback (seen: llvmlite's
+    object-cache callback, in reproduce) is not lost: one line, exit 143, no traceback."""
+    p = subprocess.run([sys.executable, "-c", SWALLOWED], capture_output=True, text=True,
+                       timeout=120)
+    assert p.returncode == 143, p.stderr
+    assert p.stderr.strip().splitlines() == ["terminated"], p.stderr
+    assert "the work is done" in p.stdout

@@ -90,14 +90,32 @@ def _stopped(e: KeyboardInterrupt) -> int:
     return 143 if term else 130
 
 
+#: a Ctrl-C or SIGTERM that Python swallowed (see :func:`_unraisable`), to end the command with
+_swallowed: list[KeyboardInterrupt] = []
+
+
+def _unraisable(unraisable) -> None:
+    """``sys.unraisablehook`` while a command runs: a signal's exception that landed where
+    Python cannot raise it (a finalizer, a ctypes callback of llvmlite) would be printed as
+    "Exception ignored ..." and lost, the command running on; it is kept instead, and the
+    command ends as interrupted (terminated) when its work returns."""
+    if isinstance(unraisable.exc_value, KeyboardInterrupt):
+        _swallowed.append(unraisable.exc_value)
+    else:
+        sys.__unraisablehook__(unraisable)
+
+
 def entry() -> None:
     """The ``nspmr`` command: :func:`main`, then an exit that a late Ctrl-C cannot turn
     into a traceback (the work is done and its output written)."""
     signal.signal(signal.SIGINT, signal.default_int_handler)
     signal.signal(signal.SIGTERM, _terminate)
+    sys.unraisablehook = _unraisable
     code = main()
     signal.signal(signal.SIGTERM, signal.SIG_IGN)
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    if _swallowed and code not in (130, 143):
+        code = _stopped(_swallowed[0])
     if sys.stdout is not None:
         try:
             sys.stdout.flush()
