@@ -247,3 +247,26 @@ def write_ros_map(folder) -> str:
         f.write("image: room.pgm\nmode: trinary\nresolution: 0.05\norigin: [0.0, 0.0, 0]\n"
                 "negate: 0\noccupied_thresh: 0.65\nfree_thresh: 0.25\n")
     return path
+
+
+def readable_and_compiled(monkeypatch, scen, planner: str, **kw):
+    """The same run twice: with the readable forms (``NSPMR_REFERENCE=1``), then compiled."""
+    import nspmr
+
+    monkeypatch.setenv("NSPMR_REFERENCE", "1")
+    ref = nspmr.simulate(scen, planner, **kw)
+    monkeypatch.setenv("NSPMR_REFERENCE", "0")
+    fast = nspmr.simulate(scen, planner, **kw)
+    return ref, fast
+
+
+def assert_same_run(ref, fast) -> None:
+    """A compiled twin's run is the readable run: status, steps, path and times bit for bit,
+    message, statistics and events."""
+    assert (fast.status, fast.steps, fast.message) == (ref.status, ref.steps, ref.message)
+    assert fast.trajectory == ref.trajectory          # bit for bit
+    assert fast.times == ref.times
+    assert fast.path_length == ref.path_length
+    assert fast.travel_time_s == ref.travel_time_s
+    assert fast.stats == ref.stats
+    assert [e.to_dict() for e in fast.events] == [e.to_dict() for e in ref.events]

@@ -10,7 +10,7 @@ from hypothesis import strategies as st
 
 import nspmr
 import nspmr.world.maps
-from helpers import DEV_PAIRS, requires_movingai
+from helpers import DEV_PAIRS, assert_same_run, readable_and_compiled, requires_movingai
 from nspmr.kernels.nspmr import py_hypot, py_round9
 from nspmr.scenarios.catalogue import BUILTIN
 from nspmr.sim import compiled
@@ -19,29 +19,16 @@ CAP = 3000   # steps per run: enough to exercise every rule, quick in the readab
 
 
 def both(monkeypatch, scen, **kw):
-    monkeypatch.setenv("NSPMR_REFERENCE", "1")
-    ref = nspmr.simulate(scen, "nspmr", **kw)
-    monkeypatch.setenv("NSPMR_REFERENCE", "0")
-    fast = nspmr.simulate(scen, "nspmr", **kw)
-    return ref, fast
+    return readable_and_compiled(monkeypatch, scen, "nspmr", **kw)
 
 
-def assert_same(ref, fast):
-    assert fast.status == ref.status
-    assert fast.steps == ref.steps
-    assert fast.trajectory == ref.trajectory          # bit for bit
-    assert fast.times == ref.times
-    assert fast.path_length == ref.path_length
-    assert fast.travel_time_s == ref.travel_time_s
-    assert fast.message == ref.message
-    assert fast.stats == ref.stats
-    assert [e.to_dict() for e in fast.events] == [e.to_dict() for e in ref.events]
+
 
 
 @pytest.mark.parametrize("name", list(BUILTIN))
 def test_every_builtin_world_gives_the_same_run(monkeypatch, name):
     ref, fast = both(monkeypatch, name, max_steps=CAP)
-    assert_same(ref, fast)
+    assert_same_run(ref, fast)
 
 
 @pytest.mark.parametrize("options", [
@@ -51,13 +38,13 @@ def test_every_builtin_world_gives_the_same_run(monkeypatch, name):
 def test_rule_switches_give_the_same_run(monkeypatch, options):
     for name in ("u-cup", "maze"):
         ref, fast = both(monkeypatch, name, max_steps=CAP, **options)
-        assert_same(ref, fast)
+        assert_same_run(ref, fast)
 
 
 def test_step_limit_and_exhaustion_give_the_same_run(monkeypatch):
     ref, fast = both(monkeypatch, "walled-goal", step=1.0, max_steps=200_000)
     assert ref.status == nspmr.Status.UNREACHABLE
-    assert_same(ref, fast)
+    assert_same_run(ref, fast)
 
 
 @pytest.mark.parametrize("name", ["paper-1", "u-cup", "maze"])
@@ -69,7 +56,7 @@ def test_a_grown_world_gives_the_same_run(monkeypatch, name):
 
     assert type(scen.world()) is PolygonWorld          # so the compiled loop is the one used
     ref, fast = both(monkeypatch, scen, max_steps=CAP)
-    assert_same(ref, fast)
+    assert_same_run(ref, fast)
 
 
 @requires_movingai
@@ -80,7 +67,7 @@ def test_a_grown_grid_gives_the_same_run(monkeypatch):
     s = nspmr.load_scenario(mapfile, scen=scen, row=0).with_overrides(radius=0.3)
     assert type(s.world()) is GridWorld
     ref, fast = both(monkeypatch, s, max_steps=CAP)
-    assert_same(ref, fast)
+    assert_same_run(ref, fast)
 
 
 @requires_movingai
@@ -91,7 +78,7 @@ def test_dev_map_rows_give_the_same_run(monkeypatch, pair):
     for row in sorted({0, len(rows) // 2, len(rows) - 1}):
         s = nspmr.load_scenario(mapfile, scen=scen, row=row)
         ref, fast = both(monkeypatch, s, max_steps=CAP)
-        assert_same(ref, fast)
+        assert_same_run(ref, fast)
 
 
 def test_the_twin_is_the_default_and_the_reference_can_be_chosen(monkeypatch):

@@ -16,7 +16,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import nspmr
-from helpers import DEV_PAIRS, requires_movingai
+from helpers import DEV_PAIRS, assert_same_run, readable_and_compiled, requires_movingai
 from nspmr.planners.nspmr_m.moving import Movers
 from nspmr.scenarios.generate import SUITES
 
@@ -24,33 +24,23 @@ BUILTINS = ["paper-1", "maze", "office", "crossing", "corridor", "paper-1-dynami
 
 
 def both(monkeypatch, scen, **kw):
-    monkeypatch.setenv("NSPMR_REFERENCE", "1")
-    ref = nspmr.simulate(scen, "nspmr-m", **kw)
-    monkeypatch.setenv("NSPMR_REFERENCE", "0")
-    fast = nspmr.simulate(scen, "nspmr-m", **kw)
-    return ref, fast
+    return readable_and_compiled(monkeypatch, scen, "nspmr-m", **kw)
 
 
-def assert_same(ref, fast):
-    assert (fast.status, fast.steps, fast.message) == (ref.status, ref.steps, ref.message)
-    assert fast.trajectory == ref.trajectory          # bit for bit
-    assert fast.times == ref.times
-    assert fast.path_length == ref.path_length
-    assert fast.stats == ref.stats
-    assert [e.to_dict() for e in fast.events] == [e.to_dict() for e in ref.events]
+
 
 
 @pytest.mark.parametrize("name", BUILTINS)
 def test_builtin_worlds_give_the_same_whole_run(monkeypatch, name):
     ref, fast = both(monkeypatch, name)
-    assert_same(ref, fast)
+    assert_same_run(ref, fast)
 
 
 @pytest.mark.parametrize(("suite", "seed"), [("dynamic", 1), ("dynamic", 2), ("indoor", 1),
                                              ("random", 3), ("traps", 1)])
 def test_suite_worlds_give_the_same_whole_run(monkeypatch, suite, seed):
     ref, fast = both(monkeypatch, SUITES[suite](seed))
-    assert_same(ref, fast)
+    assert_same_run(ref, fast)
 
 
 def test_the_guard_acts_in_a_moving_world():
@@ -67,7 +57,7 @@ def test_dev_map_rows_give_the_same_whole_run(monkeypatch, pair, rays):
     for row in (1, 7):
         ref, fast = both(monkeypatch, nspmr.load_scenario(mapfile, scen=scen, row=row),
                          rays=rays)
-        assert_same(ref, fast)
+        assert_same_run(ref, fast)
 
 
 class _Guard(Movers):

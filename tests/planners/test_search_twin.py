@@ -16,7 +16,7 @@ import pytest
 
 import nspmr
 import nspmr.world.maps
-from helpers import DEV_PAIRS, requires_movingai
+from helpers import DEV_PAIRS, assert_same_run, readable_and_compiled, requires_movingai
 from nspmr.scenarios.catalogue import BUILTIN
 from nspmr.scenarios.generate import SUITES
 
@@ -33,21 +33,9 @@ def coarse(scen, planner) -> dict:
     return {"cell": scen.robot.step}
 
 
-def both(monkeypatch, scen, planner, **kw):
-    monkeypatch.setenv("NSPMR_REFERENCE", "1")
-    ref = nspmr.simulate(scen, planner, **kw)
-    monkeypatch.setenv("NSPMR_REFERENCE", "0")
-    fast = nspmr.simulate(scen, planner, **kw)
-    return ref, fast
+both = readable_and_compiled
 
 
-def assert_same(ref, fast):
-    assert (fast.status, fast.steps, fast.message) == (ref.status, ref.steps, ref.message)
-    assert fast.trajectory == ref.trajectory          # bit for bit
-    assert fast.times == ref.times
-    assert fast.path_length == ref.path_length
-    assert fast.stats == ref.stats
-    assert [e.to_dict() for e in fast.events] == [e.to_dict() for e in ref.events]
 
 
 @pytest.mark.parametrize("rays", RAYS)
@@ -56,7 +44,7 @@ def assert_same(ref, fast):
 def test_every_builtin_world_gives_the_same_run(monkeypatch, name, planner, rays):
     ref, fast = both(monkeypatch, name, planner, rays=rays, max_steps=CAP,
                      **coarse(name, planner))
-    assert_same(ref, fast)
+    assert_same_run(ref, fast)
 
 
 @pytest.mark.parametrize("rays", RAYS)
@@ -66,7 +54,7 @@ def test_a_world_of_each_suite_gives_the_same_run(monkeypatch, suite, planner, r
     scen = SUITES[suite](1)
     ref, fast = both(monkeypatch, scen, planner, rays=rays, max_steps=CAP,
                      **coarse(scen, planner))
-    assert_same(ref, fast)
+    assert_same_run(ref, fast)
 
 
 @requires_movingai
@@ -79,7 +67,7 @@ def test_dev_map_rows_give_the_same_run(monkeypatch, pair, planner, rays):
     for row in sorted({0, len(rows) // 2, len(rows) - 1}):
         s = nspmr.load_scenario(mapfile, scen=scen, row=row)
         ref, fast = both(monkeypatch, s, planner, rays=rays, max_steps=CAP)
-        assert_same(ref, fast)
+        assert_same_run(ref, fast)
 
 
 @pytest.mark.parametrize("planner", PLANNERS)
