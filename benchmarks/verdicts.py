@@ -134,7 +134,12 @@ def resume(path: str, settings: dict) -> tuple[set, list[dict]]:
     rows: list[dict] = []
     with open(path, encoding="utf-8") as f:
         lines = f.read().splitlines()
-    head = json.loads(lines[0]) if lines else {}
+    try:
+        head = json.loads(lines[0]) if lines else {}
+    except json.JSONDecodeError:
+        head = None
+    if not isinstance(head, dict) or "settings" not in head:
+        raise ValueError("its first line is not the settings line of a verdict sweep")
     if head.get("settings") != settings:
         raise ValueError(f"it holds a sweep with other settings ({head.get('settings')}); "
                          "give another file")
@@ -191,11 +196,12 @@ def main(argv=None) -> int:
     if a.records:
         try:
             done, rows = resume(a.records, settings)
-        except (OSError, ValueError) as e:
-            print(f"error: --records {a.records}: {e}", file=sys.stderr)
+            sink = open(a.records, "a", encoding="utf-8")
+        except (OSError, ValueError) as e:      # also a folder that does not exist
+            print(f"error: --records {a.records}: {getattr(e, 'strerror', None) or e}",
+                  file=sys.stderr)
             return 2
         tasks = [t for t in tasks if (t[0], t[2]) not in done]
-        sink = open(a.records, "a", encoding="utf-8")
         if not done:
             sink.write(json.dumps({"settings": settings}) + "\n")
         print(f"{len(done)} tasks already in {a.records}; {len(tasks)} to run", file=sys.stderr)

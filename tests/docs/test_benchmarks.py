@@ -176,3 +176,20 @@ def test_the_verdict_sweep_keeps_each_task_and_resumes(tmp_path):
     other = run("--timeout", "30")
     assert other.returncode == 2
     assert other.stderr.strip().splitlines()[-1].startswith(f"error: --records {records}:")
+
+
+@pytest.mark.parametrize("content,problem", [(None, "No such file or directory"),
+                                             ("not json\n", "not the settings line")])
+def test_the_verdict_sweep_refuses_a_records_file_it_cannot_use(tmp_path, content, problem):
+    records = tmp_path / ("missing-folder/runs.jsonl" if content is None else "runs.jsonl")
+    if content is not None:
+        records.write_text(content)
+    env = dict(os.environ, PYTHONPATH=str(ROOT / "src"), NSPMR_MOVINGAI_DIR=str(tmp_path),
+               NSPMR_DEPOT=str(tmp_path / "no-depot.yaml"))
+    p = subprocess.run([sys.executable, str(BENCH / "verdicts.py"), "--planners", "bug2",
+                        "--radii", "0", "--suite-seeds", "1", "--records", str(records)],
+                       capture_output=True, text=True, env=env, cwd=ROOT, timeout=300)
+    assert p.returncode == 2
+    last = p.stderr.strip().splitlines()[-1]
+    assert last.startswith(f"error: --records {records}:") and problem in last
+    assert "Traceback" not in p.stderr
